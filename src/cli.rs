@@ -840,56 +840,26 @@ fn converge(args: &SceneArgs, resolutions: &[u32], after: f64, out: Option<PathB
 }
 
 fn calibrate_cmd(args: &SceneArgs, out: Option<PathBuf>, resume: bool) -> i32 {
-    let text = match std::fs::read_to_string(&args.scene) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {}: {e}", args.scene.display());
-            return 2;
-        }
-    };
     let scene = match load_scene(args) {
         Ok(s) => s,
         Err(code) => return code,
     };
-    let params = match crate::calibrate::parameters(&scene, &args.scene) {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return 2;
-        }
-    };
     let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-calibration", scene.name)));
+    let problem =
+        match crate::calibrate::Problem::from_file(&args.scene, &args.set, &args.data_dir(), &out.join("cache")) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 2;
+            }
+        };
     if !resume && let Err(e) = output::prepare_dir(&out, false, &[], &[]) {
         eprintln!("error: {e} (or pass --resume to continue the run there)");
         return 1;
     }
-    let cal = scene.calibration.clone().expect("checked by parameters()");
-    // --set overrides become part of the scene text the problem re-parses.
-    let mut table: toml::Table = match toml::from_str(&text) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {}: {e}", args.scene.display());
-            return 2;
-        }
-    };
-    for spec in &args.set {
-        if let Err(e) = scene::apply_override(&mut table, spec) {
-            eprintln!("error: {e}");
-            return 2;
-        }
-    }
-    let problem = crate::calibrate::Problem {
-        scene_text: toml::to_string(&table).expect("a parsed table serialises"),
-        scene_path: args.scene.clone(),
-        data_dir: args.data_dir(),
-        params,
-        targets: cal.targets.clone(),
-        cache_dir: out.join("cache"),
-        stats: Default::default(),
-    };
     let start = Instant::now();
     let bar = spinner(false, "calibrating");
-    let result = crate::calibrate::run(problem, cal.max_iterations);
+    let result = crate::calibrate::run(problem);
     bar.finish_and_clear();
     let fit = match result {
         Ok(f) => f,
@@ -898,50 +868,30 @@ fn calibrate_cmd(args: &SceneArgs, out: Option<PathBuf>, resume: bool) -> i32 {
             return 3;
         }
     };
-    #[derive(Serialize)]
-    struct CalibrationFile<'a> {
-        study: String,
-        wall_time_s: f64,
-        version: String,
-        targets: &'a [scene::raw::CalibrationTarget],
-        result: &'a crate::calibrate::Calibrated,
-    }
-    let file = CalibrationFile {
+    let run = crate::report::calibration::CalibrationRun {
         study: args.scene.display().to_string(),
+        name: scene.name.clone(),
+        description: scene.description.clone(),
+        particles_per_diameter: scene.resolution.particles_per_diameter,
         wall_time_s: start.elapsed().as_secs_f64(),
         version: output::version(),
-        targets: &cal.targets,
-        result: &fit,
+        result: fit,
     };
-    let mut csv = String::from("iteration,cost");
-    for p in &fit.parameters {
-        csv.push(',');
-        csv.push_str(&p.path);
-    }
-    csv.push('\n');
-    for row in &fit.log {
-        csv.push_str(&format!("{},{:.9e}", row.iteration, row.cost));
-        for v in &row.values {
-            csv.push_str(&format!(",{v:.9e}"));
-        }
-        csv.push('\n');
-    }
-    if let Err(e) = output::write_json(&out.join("calibration.json"), &file).and_then(|_| {
-        std::fs::write(out.join("iterations.csv"), csv)
-            .map_err(|e| output::OutputError::Io { path: out.join("iterations.csv"), source: e })
-    }) {
+    if let Err(e) = crate::report::calibration::write(&out, &run) {
         eprintln!("error: {e}");
         return 1;
     }
+    let fit = &run.result;
     for (p, v) in fit.parameters.iter().zip(&fit.best) {
         eprintln!("{} = {v:.6e}", p.path);
     }
     eprintln!(
-        "cost {:.3e} after {} iterations ({} runs, {} cached); results in {}",
+        "cost {:.3e} after {} iterations ({} runs, {} cached, {:.0} s); results in {}",
         fit.cost,
         fit.iterations,
         fit.stats.runs,
         fit.stats.cache_hits,
+        run.wall_time_s,
         out.display()
     );
     for w in &fit.warnings {

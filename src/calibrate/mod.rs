@@ -3,14 +3,24 @@
 //! Split as argmin does it: the problem is a [`CostFunction`] over normalised coordinates
 //! (each parameter mapped to [0, 1], linearly or in log space, from the bounds in the study's
 //! `[calibration]` section; a path must be a scene value the metadata table knows and the scene
-//! uses); the solver is Nelder–Mead; an observer writes each iterate as a row. Cost: Σ_k w_k r_k²
-//! with r_k = (simulated − target)/target for shape measures (flattening ratio, height ratio,
-//! crater depth / D) a stated time after contact — continuous in the parameters as long as the
-//! shapes are. Outside the box the point is clamped and a quadratic penalty added.
+//! uses); the solver is Nelder–Mead (local; optionally multi-start from a Halton design) or a
+//! particle swarm (global, seeded, so reproducible); an observer writes each iterate as a row.
 //!
-//! Every evaluation is cached on disk (`cache/<hash>.json`), keyed by a 64-bit FNV-1a hash of the
-//! resolved plan (all parameters and the resolution), the speed and the observation time. Nelder–
-//! Mead is deterministic, so a rerun retraces the same points: interrupted runs resume with
+//! Cost: Σ_k w_k r_k², continuous in the parameters by construction:
+//! - shape targets (flattening ratio, height ratio, crater depth / D a stated time after
+//!   contact): r = (simulated − target)/target;
+//! - rebound distance at a speed: r = (simulated − target)/max(target, threshold);
+//! - window ends (v_cr, v_max; a value, or a window of `reference-data/published_windows.csv`):
+//!   r = (v − target)/target with the ends interpolated inside their final bisection bracket
+//!   ([`crate::study::window::SmoothEnds`]), not the bracket midpoints, which move in steps.
+//!   With window targets one more residual, the smallest rebound margin when nothing deposits
+//!   (0 once a window exists), pulls a search that starts without any window towards one.
+//!
+//! Outside the box the point is clamped and a quadratic penalty added.
+//!
+//! Every simulation is cached on disk (`cache/<hash>.json`), keyed by a 64-bit FNV-1a hash of the
+//! resolved plan (all parameters and the resolution, speed included) and what is measured. The
+//! solvers are deterministic, so a rerun retraces the same points: interrupted runs resume with
 //! nothing lost and repeated points cost nothing.
 //!
 //! Result: best values, cost, iterations, wall time, linearised 68 % intervals from a
@@ -20,12 +30,18 @@
 
 use crate::scene::{self, Scene, params};
 use crate::sph::SimulationError;
-use crate::study::impact;
+use crate::study::impact::{self, Criteria, ImpactResult};
 use crate::study::observables;
+use crate::study::reference;
+use crate::study::window::{self, SmoothEnds};
 use argmin::core::observers::{Observe, ObserverMode};
-use argmin::core::{CostFunction, Error, Executor, KV, State};
+use argmin::core::{CostFunction, Error, Executor, IterState, KV, PopulationState, State};
 use argmin::solver::neldermead::NelderMead;
+use argmin::solver::particleswarm::{Particle, ParticleSwarm};
 use nalgebra::DMatrix;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::SeedableRng;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -60,6 +76,59 @@ impl Parameter {
     }
 }
 
+/// What a target measures.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum Observable {
+    FlatteningRatio,
+    HeightRatio,
+    CraterDepthOverD,
+    ReboundDistanceM,
+    VCrMPerS,
+    VMaxMPerS,
+}
+
+impl Observable {
+    const NAMES: [(&'static str, Observable); 6] = [
+        ("flattening_ratio", Observable::FlatteningRatio),
+        ("height_ratio", Observable::HeightRatio),
+        ("crater_depth_over_d", Observable::CraterDepthOverD),
+        ("rebound_distance_m", Observable::ReboundDistanceM),
+        ("v_cr_m_per_s", Observable::VCrMPerS),
+        ("v_max_m_per_s", Observable::VMaxMPerS),
+    ];
+    fn is_shape(self) -> bool {
+        matches!(self, Observable::FlatteningRatio | Observable::HeightRatio | Observable::CraterDepthOverD)
+    }
+    fn is_window_end(self) -> bool {
+        matches!(self, Observable::VCrMPerS | Observable::VMaxMPerS)
+    }
+}
+
+/// A target, resolved: its value read from the reference data where the study names a source.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Target {
+    pub observable: Observable,
+    /// Impact speed (m/s) of shape and rebound targets.
+    pub speed_m_per_s: Option<f64>,
+    /// Time after contact of shape targets (s).
+    pub after_contact_s: Option<f64>,
+    /// Target value in the observable's unit.
+    pub value: f64,
+    pub weight: f64,
+    pub source: String,
+}
+
+/// The solver, as the study chose it.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum Solver {
+    /// Nelder–Mead from the stated start, then from `multi_start` Halton points.
+    NelderMead { multi_start: u32 },
+    /// Particle swarm over the whole box.
+    ParticleSwarm { particles: u32, seed: u64 },
+}
+
 /// Errors of a calibration.
 #[derive(Debug, thiserror::Error)]
 pub enum CalibrationError {
@@ -73,19 +142,9 @@ pub enum CalibrationError {
     Io(String),
 }
 
-/// Check the `[calibration]` section of a scene against the metadata table.
+/// Check the parameters of the `[calibration]` section of a scene against the metadata table.
 pub fn parameters(scene: &Scene, path: &Path) -> Result<Vec<Parameter>, CalibrationError> {
-    let cal = scene
-        .calibration
-        .as_ref()
-        .ok_or_else(|| CalibrationError::Invalid(format!("{}: no [calibration] section", path.display())))?;
-    if cal.solver != "nelder_mead" {
-        return Err(CalibrationError::Invalid(format!(
-            "{}: field `calibration.solver`: '{}' is not offered; allowed: nelder_mead",
-            path.display(),
-            cal.solver
-        )));
-    }
+    let cal = section(scene, path)?;
     let mut out = Vec::new();
     for (k, p) in cal.parameters.iter().enumerate() {
         let field = format!("calibration.parameters[{k}]");
@@ -139,20 +198,88 @@ pub fn parameters(scene: &Scene, path: &Path) -> Result<Vec<Parameter>, Calibrat
             path.display()
         )));
     }
+    Ok(out)
+}
+
+fn section<'a>(scene: &'a Scene, path: &Path) -> Result<&'a scene::raw::Calibration, CalibrationError> {
+    scene
+        .calibration
+        .as_ref()
+        .ok_or_else(|| CalibrationError::Invalid(format!("{}: no [calibration] section", path.display())))
+}
+
+/// The solver chosen in the `[calibration]` section.
+pub fn solver(scene: &Scene, path: &Path) -> Result<Solver, CalibrationError> {
+    let cal = section(scene, path)?;
+    match cal.solver.as_str() {
+        "nelder_mead" if cal.multi_start <= 64 => Ok(Solver::NelderMead { multi_start: cal.multi_start }),
+        "nelder_mead" => Err(CalibrationError::Invalid(format!(
+            "{}: field `calibration.multi_start`: {} is outside 0–64",
+            path.display(),
+            cal.multi_start
+        ))),
+        "particle_swarm" if (2..=256).contains(&cal.swarm_size) => {
+            Ok(Solver::ParticleSwarm { particles: cal.swarm_size, seed: cal.seed })
+        }
+        "particle_swarm" => Err(CalibrationError::Invalid(format!(
+            "{}: field `calibration.swarm_size`: {} is outside 2–256",
+            path.display(),
+            cal.swarm_size
+        ))),
+        other => Err(CalibrationError::Invalid(format!(
+            "{}: field `calibration.solver`: '{other}' is not offered; allowed: nelder_mead, particle_swarm",
+            path.display()
+        ))),
+    }
+}
+
+/// Resolve the targets of the `[calibration]` section (values named by `reference` are read
+/// from `data_dir/published_windows.csv`).
+pub fn targets(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Vec<Target>, CalibrationError> {
+    let cal = section(scene, path)?;
+    let names = Observable::NAMES.map(|(n, _)| n).join(", ");
+    let mut out = Vec::new();
     for (k, t) in cal.targets.iter().enumerate() {
-        if !["flattening_ratio", "height_ratio", "crater_depth_over_d"].contains(&t.observable.as_str()) {
-            return Err(CalibrationError::Invalid(format!(
-                "{}: field `calibration.targets[{k}].observable`: '{}'; allowed flattening_ratio, height_ratio, crater_depth_over_d",
-                path.display(),
-                t.observable
-            )));
+        let field = format!("calibration.targets[{k}]");
+        let bad = |what: String| CalibrationError::Invalid(format!("{}: field `{field}{what}", path.display()));
+        let Some(&(_, observable)) = Observable::NAMES.iter().find(|(n, _)| *n == t.observable) else {
+            return Err(bad(format!(".observable`: '{}'; allowed {names}", t.observable)));
+        };
+        let value = match (&t.value, &t.reference) {
+            (Some(v), None) => *v,
+            (None, Some(source)) if observable.is_window_end() => {
+                let windows = reference::published_windows(data_dir)?;
+                let allowed: Vec<&str> = windows.iter().map(|w| w.source.as_str()).collect();
+                let w = windows
+                    .iter()
+                    .find(|w| &w.source == source)
+                    .ok_or_else(|| bad(format!(".reference`: '{source}'; allowed {}", allowed.join(", "))))?;
+                if observable == Observable::VCrMPerS { w.v_cr_m_per_s } else { w.v_max_m_per_s }
+            }
+            (None, Some(_)) => return Err(bad("`: `reference` is offered for window ends only".into())),
+            _ => return Err(bad("`: give exactly one of `value` and `reference`".into())),
+        };
+        let speed = t.speed_m_per_s;
+        let after = t.after_contact_s;
+        let shape_ok = !observable.is_shape() || after.is_some_and(|a| a > 0.0);
+        let speed_ok = if observable.is_window_end() { speed.is_none() } else { speed.is_some_and(|v| v > 0.0) };
+        let after_ok = observable.is_shape() || after.is_none();
+        if !(shape_ok && speed_ok && after_ok) {
+            return Err(bad(
+                "`: shape targets need speed_m_per_s > 0 and after_contact_s > 0; rebound targets need speed_m_per_s > 0 only; window ends take neither".into(),
+            ));
         }
-        if !(t.value > 0.0 && t.weight >= 0.0 && t.after_contact_s > 0.0 && t.speed_m_per_s > 0.0) {
-            return Err(CalibrationError::Invalid(format!(
-                "{}: field `calibration.targets[{k}]`: value, speed and time must be > 0, weight ≥ 0",
-                path.display()
-            )));
+        if !(value > 0.0 && t.weight >= 0.0) {
+            return Err(bad("`: the value must be > 0 and the weight ≥ 0".into()));
         }
+        out.push(Target {
+            observable,
+            speed_m_per_s: speed,
+            after_contact_s: after,
+            value,
+            weight: t.weight,
+            source: t.source.clone(),
+        });
     }
     Ok(out)
 }
@@ -176,7 +303,9 @@ pub struct Problem {
     pub scene_path: PathBuf,
     pub data_dir: PathBuf,
     pub params: Vec<Parameter>,
-    pub targets: Vec<scene::raw::CalibrationTarget>,
+    pub targets: Vec<Target>,
+    pub solver: Solver,
+    pub max_iterations: u64,
     pub cache_dir: PathBuf,
     pub stats: Arc<Mutex<Stats>>,
 }
@@ -189,56 +318,158 @@ pub struct Stats {
     pub cache_hits: u64,
 }
 
+/// The simulated values at one point, one per target (plus the window's missing margin).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Evaluation {
+    pub simulated: Vec<f64>,
+    pub residuals: Vec<f64>,
+}
+
 impl Problem {
+    /// The problem of a study file (with `--set` overrides applied to its text) whose
+    /// simulations are cached in `cache_dir`.
+    pub fn from_file(
+        path: &Path,
+        overrides: &[String],
+        data_dir: &Path,
+        cache_dir: &Path,
+    ) -> Result<Problem, CalibrationError> {
+        let io = |e: std::io::Error| CalibrationError::Io(format!("{}: {e}", path.display()));
+        let text = std::fs::read_to_string(path).map_err(io)?;
+        let mut table: toml::Table = toml::from_str(&text)
+            .map_err(|e| scene::SceneError::Parse { path: path.to_path_buf(), message: e.to_string() })?;
+        for spec in overrides {
+            scene::apply_override(&mut table, spec)?;
+        }
+        Problem::from_text(&toml::to_string(&table).expect("a parsed table serialises"), path, data_dir, cache_dir)
+    }
+
+    /// The problem of a study's text (`path` names it in messages and anchors relative paths).
+    pub fn from_text(text: &str, path: &Path, data_dir: &Path, cache_dir: &Path) -> Result<Problem, CalibrationError> {
+        let scene = scene::parse(path, text, &[])?;
+        scene::resolve(&scene, path, data_dir)?;
+        let cal = section(&scene, path)?;
+        Ok(Problem {
+            scene_text: text.to_string(),
+            scene_path: path.to_path_buf(),
+            data_dir: data_dir.to_path_buf(),
+            params: parameters(&scene, path)?,
+            targets: targets(&scene, path, data_dir)?,
+            solver: solver(&scene, path)?,
+            max_iterations: cal.max_iterations,
+            cache_dir: cache_dir.to_path_buf(),
+            stats: Default::default(),
+        })
+    }
+
     /// Scene at parameter values `values`.
     pub fn scene_at(&self, values: &[f64]) -> Result<Scene, CalibrationError> {
         let sets: Vec<String> = self.params.iter().zip(values).map(|(p, v)| format!("{}={v:e}", p.path)).collect();
-        Ok(scene::parse(&self.scene_path, &self.scene_text, &sets)?)
+        let mut scene = scene::parse(&self.scene_path, &self.scene_text, &sets)?;
+        scene.calibration = None;
+        Ok(scene)
     }
 
-    fn measure(&self, scene: &Scene, t: &scene::raw::CalibrationTarget) -> Result<Measured, CalibrationError> {
-        let mut s = scene.clone();
-        s.particle.velocity_m_per_s = t.speed_m_per_s;
-        s.calibration = None;
-        let plan = scene::resolve(&s, &self.scene_path, &self.data_dir)?;
-        let key = format!("{}|{:e}", serde_json::to_string(&plan).expect("plan serialises"), t.after_contact_s);
-        let file = self.cache_dir.join(format!("{:016x}.json", fnv1a(&key)));
+    /// `compute()`, or its earlier result stored under `key`.
+    fn cached<T: Serialize + DeserializeOwned>(
+        &self,
+        key: &str,
+        compute: impl FnOnce() -> Result<T, CalibrationError>,
+    ) -> Result<T, CalibrationError> {
+        let file = self.cache_dir.join(format!("{:016x}.json", fnv1a(key)));
         if let Ok(text) = std::fs::read_to_string(&file)
-            && let Ok(m) = serde_json::from_str::<Measured>(&text)
+            && let Ok(m) = serde_json::from_str::<T>(&text)
         {
             self.stats.lock().expect("stats lock").cache_hits += 1;
             return Ok(m);
         }
-        let d = plan.bodies[observables::PARTICLE].lattice_extent_x() + plan.bodies[observables::PARTICLE].spacing_m;
-        let (sim, _) = impact::run_past_contact(plan, t.after_contact_s, true)?;
-        let o = observables::impact(&sim);
-        let m = Measured {
-            flattening_ratio: o.particle_width_over_diameter,
-            height_ratio: o.particle_height_over_diameter,
-            crater_depth_over_d: o.crater_depth_m / d,
-        };
-        std::fs::write(&file, serde_json::to_string(&m).expect("serialisable"))
+        let value = compute()?;
+        std::fs::write(&file, serde_json::to_string(&value).expect("serialisable"))
             .map_err(|e| CalibrationError::Io(format!("{}: {e}", file.display())))?;
         self.stats.lock().expect("stats lock").runs += 1;
-        Ok(m)
+        Ok(value)
     }
 
-    /// Weighted relative residuals at parameter values `values`.
-    pub fn residuals(&self, values: &[f64]) -> Result<Vec<f64>, CalibrationError> {
+    fn plan_at_speed(&self, scene: &Scene, speed: f64) -> Result<crate::sph::Plan, CalibrationError> {
+        let mut s = scene.clone();
+        s.particle.velocity_m_per_s = speed;
+        Ok(scene::resolve(&s, &self.scene_path, &self.data_dir)?)
+    }
+
+    fn shape(&self, scene: &Scene, speed: f64, after: f64) -> Result<Measured, CalibrationError> {
+        let plan = self.plan_at_speed(scene, speed)?;
+        let key = format!("shape|{}|{after:e}", serde_json::to_string(&plan).expect("plan serialises"));
+        self.cached(&key, || {
+            let body = &plan.bodies[observables::PARTICLE];
+            let d = body.lattice_extent_x() + body.spacing_m;
+            let (sim, _) = impact::run_past_contact(plan.clone(), after, true)?;
+            let o = observables::impact(&sim);
+            Ok(Measured {
+                flattening_ratio: o.particle_width_over_diameter,
+                height_ratio: o.particle_height_over_diameter,
+                crater_depth_over_d: o.crater_depth_m / d,
+            })
+        })
+    }
+
+    fn judged(&self, scene: &Scene, speed: f64) -> Result<ImpactResult, CalibrationError> {
+        let plan = self.plan_at_speed(scene, speed)?;
+        let criteria = Criteria::from_scene(scene);
+        let key = format!(
+            "impact|{}|{}",
+            serde_json::to_string(&plan).expect("plan serialises"),
+            serde_json::to_string(&criteria).expect("criteria serialise")
+        );
+        self.cached(&key, || Ok(impact::run(plan.clone(), &criteria)?))
+    }
+
+    fn window_ends(&self, scene: &Scene) -> Result<SmoothEnds, CalibrationError> {
+        let settings = window::Settings::from_scene(scene);
+        let w = window::search(&settings, &|v| self.judged(scene, v))?;
+        Ok(w.smooth_ends())
+    }
+
+    /// Simulated values and weighted residuals at parameter values `values`.
+    pub fn evaluate(&self, values: &[f64]) -> Result<Evaluation, CalibrationError> {
         let scene = self.scene_at(values)?;
         self.stats.lock().expect("stats lock").evaluations += 1;
-        self.targets
-            .iter()
-            .map(|t| {
-                let m = self.measure(&scene, t)?;
-                let sim = match t.observable.as_str() {
-                    "flattening_ratio" => m.flattening_ratio,
-                    "height_ratio" => m.height_ratio,
-                    _ => m.crater_depth_over_d,
-                };
-                Ok(t.weight.sqrt() * (sim - t.value) / t.value)
-            })
-            .collect()
+        let ends = match self.targets.iter().any(|t| t.observable.is_window_end()) {
+            true => Some(self.window_ends(&scene)?),
+            false => None,
+        };
+        let (mut simulated, mut residuals) = (Vec::new(), Vec::new());
+        for t in &self.targets {
+            let speed = t.speed_m_per_s.unwrap_or(0.0);
+            let (sim, scale) = match t.observable {
+                Observable::FlatteningRatio => {
+                    (self.shape(&scene, speed, t.after_contact_s.unwrap())?.flattening_ratio, t.value)
+                }
+                Observable::HeightRatio => {
+                    (self.shape(&scene, speed, t.after_contact_s.unwrap())?.height_ratio, t.value)
+                }
+                Observable::CraterDepthOverD => {
+                    (self.shape(&scene, speed, t.after_contact_s.unwrap())?.crater_depth_over_d, t.value)
+                }
+                Observable::ReboundDistanceM => {
+                    let r = self.judged(&scene, speed)?;
+                    (r.rebound_distance_m, t.value.max(r.rebound_threshold_m))
+                }
+                Observable::VCrMPerS => (ends.expect("searched").v_cr_m_per_s, t.value),
+                Observable::VMaxMPerS => (ends.expect("searched").v_max_m_per_s, t.value),
+            };
+            simulated.push(sim);
+            residuals.push(t.weight.sqrt() * (sim - t.value) / scale);
+        }
+        if let Some(e) = ends {
+            simulated.push(e.missing_margin);
+            residuals.push(e.missing_margin);
+        }
+        Ok(Evaluation { simulated, residuals })
+    }
+
+    /// Weighted residuals at parameter values `values`.
+    pub fn residuals(&self, values: &[f64]) -> Result<Vec<f64>, CalibrationError> {
+        Ok(self.evaluate(values)?.residuals)
     }
 
     fn values(&self, u: &[f64]) -> Vec<f64> {
@@ -259,37 +490,78 @@ impl CostFunction for Problem {
 /// One row of the iteration log.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Iterate {
+    /// Which start (0: the stated one; multi-start Nelder–Mead only, else 0).
+    pub start: u32,
     pub iteration: u64,
+    /// Best cost so far in this start.
     pub cost: f64,
+    /// Best values so far in this start.
     pub values: Vec<f64>,
 }
 
 struct Log {
     rows: Arc<Mutex<Vec<Iterate>>>,
     params: Vec<Parameter>,
+    start: u32,
 }
 
-impl<I: State<Param = Vec<f64>, Float = f64>> Observe<I> for Log {
-    fn observe_iter(&mut self, state: &I, _kv: &KV) -> Result<(), Error> {
+impl Log {
+    fn push(&self, iteration: u64, cost: f64, u: &[f64]) {
+        let values = self.params.iter().zip(u).map(|(p, u)| p.value(*u)).collect();
+        self.rows.lock().expect("log lock").push(Iterate { start: self.start, iteration, cost, values });
+    }
+}
+
+impl Observe<IterState<Vec<f64>, (), (), (), (), f64>> for Log {
+    fn observe_iter(&mut self, state: &IterState<Vec<f64>, (), (), (), (), f64>, _kv: &KV) -> Result<(), Error> {
         if let Some(u) = state.get_best_param() {
-            let values = self.params.iter().zip(u).map(|(p, u)| p.value(*u)).collect();
-            self.rows.lock().expect("log lock").push(Iterate {
-                iteration: state.get_iter(),
-                cost: state.get_best_cost(),
-                values,
-            });
+            self.push(state.get_iter(), state.get_best_cost(), u);
         }
         Ok(())
     }
+}
+
+impl Observe<PopulationState<Particle<Vec<f64>, f64>, f64>> for Log {
+    fn observe_iter(&mut self, state: &PopulationState<Particle<Vec<f64>, f64>, f64>, _kv: &KV) -> Result<(), Error> {
+        if let Some(p) = state.get_best_param() {
+            self.push(state.get_iter(), state.get_best_cost(), &p.position);
+        }
+        Ok(())
+    }
+}
+
+/// Point `k` (from 1) of the Halton sequence in `n` dimensions (bases: the first primes).
+pub fn halton(k: u32, n: usize) -> Vec<f64> {
+    const PRIMES: [u32; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
+    (0..n)
+        .map(|d| {
+            let b = PRIMES[d % PRIMES.len()];
+            let (mut f, mut r, mut i) = (1.0, 0.0, k);
+            while i > 0 {
+                f /= b as f64;
+                r += f * (i % b) as f64;
+                i /= b;
+            }
+            r
+        })
+        .collect()
 }
 
 /// Result of a calibration.
 #[derive(Clone, Debug, Serialize)]
 pub struct Calibrated {
     pub parameters: Vec<Parameter>,
+    pub solver: Solver,
+    pub targets: Vec<Target>,
     pub best: Vec<f64>,
+    /// Simulated value of each target at the best point (then the missing-window margin, when
+    /// there are window targets).
+    pub simulated: Vec<f64>,
     pub cost: f64,
+    /// Solver iterations, all starts together.
     pub iterations: u64,
+    /// Normalised start point of each start (Nelder–Mead) and the cost it reached.
+    pub starts: Vec<(Vec<f64>, f64)>,
     /// Linearised 68 % half-widths (same units as the values); `None` when rank deficient.
     pub intervals: Option<Vec<f64>>,
     pub warnings: Vec<String>,
@@ -299,58 +571,105 @@ pub struct Calibrated {
     pub stats: Stats,
 }
 
-/// Run the calibration.
-pub fn run(problem: Problem, max_iterations: u64) -> Result<Calibrated, CalibrationError> {
-    std::fs::create_dir_all(&problem.cache_dir)
-        .map_err(|e| CalibrationError::Io(format!("{}: {e}", problem.cache_dir.display())))?;
-    let n = problem.params.len();
-    let u0: Vec<f64> = problem.params.iter().map(|p| p.coordinate(p.start)).collect();
-    let mut simplex = vec![u0.clone()];
+fn argmin_error(e: Error) -> CalibrationError {
+    CalibrationError::Invalid(e.to_string())
+}
+
+/// Nelder–Mead from normalised point `u0`: (best point, cost, iterations, problem back).
+fn nelder_mead(
+    problem: Problem,
+    u0: &[f64],
+    log: Log,
+    max_iterations: u64,
+) -> Result<(Vec<f64>, f64, u64, Problem), CalibrationError> {
+    let n = u0.len();
+    let mut simplex = vec![u0.to_vec()];
     for k in 0..n {
-        let mut u = u0.clone();
+        let mut u = u0.to_vec();
         u[k] = if u[k] + 0.15 <= 1.0 { u[k] + 0.15 } else { u[k] - 0.15 };
         simplex.push(u);
     }
+    let solver = NelderMead::new(simplex).with_sd_tolerance(1e-8).map_err(argmin_error)?;
+    let mut res = Executor::new(problem, solver)
+        .configure(|s| s.max_iters(max_iterations))
+        .add_observer(log, ObserverMode::Always)
+        .run()
+        .map_err(argmin_error)?;
+    let state = res.state();
+    let best = state.get_best_param().cloned().unwrap_or_else(|| u0.to_vec());
+    let (cost, iterations) = (state.get_best_cost(), state.get_iter());
+    Ok((best, cost, iterations, res.problem.take_problem().expect("the problem is returned")))
+}
+
+/// Run the calibration with the solver the study chose.
+pub fn run(problem: Problem) -> Result<Calibrated, CalibrationError> {
+    std::fs::create_dir_all(&problem.cache_dir)
+        .map_err(|e| CalibrationError::Io(format!("{}: {e}", problem.cache_dir.display())))?;
+    let n = problem.params.len();
     let rows = Arc::new(Mutex::new(Vec::new()));
     let params = problem.params.clone();
     let stats = problem.stats.clone();
-    let solver =
-        NelderMead::new(simplex).with_sd_tolerance(1e-8).map_err(|e| CalibrationError::Invalid(e.to_string()))?;
-    let res = Executor::new(problem, solver)
-        .configure(|s| s.max_iters(max_iterations))
-        .add_observer(Log { rows: rows.clone(), params: params.clone() }, ObserverMode::Always)
-        .run()
-        .map_err(|e| CalibrationError::Invalid(e.to_string()))?;
-    let state = res.state();
-    let u_best = state.get_best_param().cloned().unwrap_or(u0);
-    let cost = state.get_best_cost();
-    let iterations = state.get_iter();
-    let problem = res.problem.problem.as_ref().expect("the problem is returned");
+    let (solver, max_iterations) = (problem.solver, problem.max_iterations);
+    let log = |start| Log { rows: rows.clone(), params: params.clone(), start };
+    let mut starts = Vec::new();
+    let (u_best, cost, iterations, problem) = match solver {
+        Solver::NelderMead { multi_start } => {
+            let stated: Vec<f64> = params.iter().map(|p| p.coordinate(p.start)).collect();
+            let mut problem = problem;
+            let mut best: Option<(Vec<f64>, f64)> = None;
+            let mut iterations = 0;
+            for s in 0..=multi_start {
+                let u0 = if s == 0 { stated.clone() } else { halton(s, n) };
+                let (u, c, it, p) = nelder_mead(problem, &u0, log(s), max_iterations)?;
+                problem = p;
+                iterations += it;
+                starts.push((u0, c));
+                if best.as_ref().is_none_or(|(_, b)| c < *b) {
+                    best = Some((u, c));
+                }
+            }
+            let (u, c) = best.expect("at least one start");
+            (u, c, iterations, problem)
+        }
+        Solver::ParticleSwarm { particles, seed } => {
+            let swarm = ParticleSwarm::new((vec![0.0; n], vec![1.0; n]), particles as usize)
+                .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(seed));
+            let mut res = Executor::new(problem, swarm)
+                .configure(|s| s.max_iters(max_iterations))
+                .add_observer(log(0), ObserverMode::Always)
+                .run()
+                .map_err(argmin_error)?;
+            let state = res.state();
+            let u = state.get_best_param().map(|p| p.position.clone()).expect("a swarm has a best particle");
+            let (c, it) = (state.get_best_cost(), state.get_iter());
+            (u, c, it, res.problem.take_problem().expect("the problem is returned"))
+        }
+    };
     let best = problem.values(&u_best);
     // Finite-difference Jacobian of the residuals in normalised coordinates.
-    let r0 = problem.residuals(&best)?;
+    let at_best = problem.evaluate(&best)?;
+    let r0 = at_best.residuals.clone();
     let m = r0.len();
     let step = 0.02;
     let mut jac = DMatrix::<f64>::zeros(m, n);
     let mut sensitivity = Vec::new();
+    let sum_sq = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
     for k in 0..n {
-        let mut up = u_best.clone();
-        let mut dn = u_best.clone();
-        up[k] = (up[k] + step).min(1.0);
-        dn[k] = (dn[k] - step).max(0.0);
+        let shifted = |du: f64| {
+            let mut u = u_best.clone();
+            u[k] = (u[k] + du).clamp(0.0, 1.0);
+            u
+        };
+        let (up, dn) = (shifted(step), shifted(-step));
         let (ru, rd) = (problem.residuals(&problem.values(&up))?, problem.residuals(&problem.values(&dn))?);
         for i in 0..m {
             jac[(i, k)] = (ru[i] - rd[i]) / (up[k] - dn[k]);
         }
-        let c = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
-        let mut up5 = u_best.clone();
-        let mut dn5 = u_best.clone();
-        up5[k] = (up5[k] + 0.05).min(1.0);
-        dn5[k] = (dn5[k] - 0.05).max(0.0);
+        let (up5, dn5) = (shifted(0.05), shifted(-0.05));
         sensitivity.push((
             problem.params[k].path.clone(),
-            c(&problem.residuals(&problem.values(&dn5))?) - cost,
-            c(&problem.residuals(&problem.values(&up5))?) - cost,
+            sum_sq(&problem.residuals(&problem.values(&dn5))?) - cost,
+            sum_sq(&problem.residuals(&problem.values(&up5))?) - cost,
         ));
     }
     let mut warnings = Vec::new();
@@ -364,8 +683,7 @@ pub fn run(problem: Problem, max_iterations: u64) -> Result<Calibrated, Calibrat
         warnings.push(format!("JᵀJ is rank deficient (eigenvalues {emin:.3e} … {emax:.3e}): some combination of parameters is not identified"));
         None
     } else {
-        let ssr: f64 = r0.iter().map(|r| r * r).sum();
-        let sigma2 = ssr / (m - n) as f64;
+        let sigma2 = sum_sq(&r0) / (m - n) as f64;
         let cov = jtj.try_inverse().expect("positive definite") * sigma2;
         Some(
             (0..n)
@@ -379,5 +697,19 @@ pub fn run(problem: Problem, max_iterations: u64) -> Result<Calibrated, Calibrat
     };
     let log = rows.lock().expect("log lock").clone();
     let stats = stats.lock().expect("stats lock").clone();
-    Ok(Calibrated { parameters: params, best, cost, iterations, intervals, warnings, sensitivity, log, stats })
+    Ok(Calibrated {
+        parameters: params,
+        solver,
+        targets: problem.targets.clone(),
+        best,
+        simulated: at_best.simulated,
+        cost,
+        iterations,
+        starts,
+        intervals,
+        warnings,
+        sensitivity,
+        log,
+        stats,
+    })
 }

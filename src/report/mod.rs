@@ -3,6 +3,7 @@
 //! code version. Page text is produced by pure functions of the results so that snapshot tests
 //! pin it (wall time and version are passed in).
 
+pub mod calibration;
 pub mod figures;
 
 use crate::analytic::ar_model::ArModel;
@@ -122,6 +123,12 @@ pub fn shape_table(rows: &[ShapeRow]) -> PolarsResult<DataFrame> {
 
 /// A polars frame as a Markdown table, every float with `decimals` decimals.
 pub fn markdown_table(df: &DataFrame, decimals: usize) -> String {
+    markdown_table_with(df, |v| format!("{v:.decimals$}"))
+}
+
+/// A polars frame as a Markdown table, every finite float written by `float` (non-finite and
+/// missing values as "—").
+pub fn markdown_table_with(df: &DataFrame, float: impl Fn(f64) -> String) -> String {
     let names: Vec<String> = df.get_column_names().iter().map(|s| s.to_string()).collect();
     let mut out = format!("| {} |\n|{}\n", names.join(" | "), "---|".repeat(names.len()));
     for row in 0..df.height() {
@@ -129,7 +136,7 @@ pub fn markdown_table(df: &DataFrame, decimals: usize) -> String {
             .columns()
             .iter()
             .map(|c| match c.get(row) {
-                Ok(AnyValue::Float64(v)) if v.is_finite() => format!("{v:.decimals$}"),
+                Ok(AnyValue::Float64(v)) if v.is_finite() => float(v),
                 Ok(AnyValue::Float64(_)) | Ok(AnyValue::Null) => "—".to_string(),
                 Ok(AnyValue::String(s)) => s.to_string(),
                 Ok(v) => v.to_string(),
@@ -243,12 +250,7 @@ pub fn run_window(path: &Path, overrides: &[String], data_dir: &Path) -> Result<
     let start = Instant::now();
     let scene = scene::load(path, overrides)?;
     scene::resolve(&scene, path, data_dir)?;
-    let settings = window_search::Settings {
-        from_m_per_s: scene.window.from_m_per_s,
-        to_m_per_s: scene.window.to_m_per_s,
-        scan_points: scene.window.scan_points as usize,
-        tolerance_m_per_s: scene.window.tolerance_m_per_s,
-    };
+    let settings = window_search::Settings::from_scene(&scene);
     let eval = |v: f64| impact::judge_scene(&scene, path, data_dir, v, 1);
     let w = window_search::search(&settings, &eval).map_err(ReportError::Other)?;
     Ok((scene, w, start.elapsed().as_secs_f64()))

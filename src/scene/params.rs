@@ -199,6 +199,70 @@ pub static PARAMS: &[Param] = &[
         description: "Taylor–Quinney fraction β of plastic work turned into heat",
         get: |s| s.thermal.as_ref().map(|t| t.taylor_quinney),
     },
+    Param {
+        path: "contact.cohesive_zone.sigma0_pa",
+        unit: "Pa",
+        min: 1e3,
+        max: 1e10,
+        description: "cohesive traction σ0 of the Dugdale–Barenblatt zone (seed ~1e7)",
+        get: |s| s.contact.cohesive_zone.as_ref().map(|c| c.sigma0_pa),
+    },
+    Param {
+        path: "contact.cohesive_zone.delta_c_m",
+        unit: "m",
+        min: 1e-12,
+        max: 1e-4,
+        description: "critical opening δc of the cohesive zone (seed ~1e-8)",
+        get: |s| s.contact.cohesive_zone.as_ref().map(|c| c.delta_c_m),
+    },
+    Param {
+        path: "deposition.observe_after_contact_s",
+        unit: "s",
+        min: 1e-10,
+        max: 1e-5,
+        description: "time after first contact at which the rebound distance is taken",
+        get: |s| Some(s.deposition.observe_after_contact_s),
+    },
+    Param {
+        path: "deposition.rebound_threshold_spacings",
+        unit: "1",
+        min: 0.01,
+        max: 100.0,
+        description: "rebound distance above which a particle has rebounded, in lattice spacings",
+        get: |s| Some(s.deposition.rebound_threshold_spacings),
+    },
+    Param {
+        path: "window.from_m_per_s",
+        unit: "m/s",
+        min: 1.0,
+        max: 1e4,
+        description: "lowest speed of the window search (below window.to_m_per_s)",
+        get: |s| Some(s.window.from_m_per_s),
+    },
+    Param {
+        path: "window.to_m_per_s",
+        unit: "m/s",
+        min: 1.0,
+        max: 1e4,
+        description: "highest speed of the window search",
+        get: |s| Some(s.window.to_m_per_s),
+    },
+    Param {
+        path: "window.scan_points",
+        unit: "1",
+        min: 2.0,
+        max: 200.0,
+        description: "speeds of the window's bracketing scan",
+        get: |s| Some(s.window.scan_points as f64),
+    },
+    Param {
+        path: "window.tolerance_m_per_s",
+        unit: "m/s",
+        min: 0.01,
+        max: 1e3,
+        description: "half-width to which each window end is bisected",
+        get: |s| Some(s.window.tolerance_m_per_s),
+    },
 ];
 
 /// Metadata of a material value (path relative to `materials.<name>.` in a scene, or the key in a
@@ -340,6 +404,16 @@ pub fn check_scene(path: &Path, scene: &Scene) -> Result<(), SceneError> {
         {
             return Err(range_error(path, p.path, v, p.unit, p.min, p.max, p.description));
         }
+    }
+    if scene.window.from_m_per_s >= scene.window.to_m_per_s {
+        return Err(SceneError::Invalid {
+            path: path.to_path_buf(),
+            field: "window.from_m_per_s".into(),
+            message: format!(
+                "{} m/s must lie below window.to_m_per_s ({} m/s)",
+                scene.window.from_m_per_s, scene.window.to_m_per_s
+            ),
+        });
     }
     for (name, ov) in &scene.materials {
         let mut values: Vec<(&str, Option<f64>)> =

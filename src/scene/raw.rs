@@ -249,12 +249,22 @@ impl Default for Window {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Calibration {
-    /// `nelder_mead` (the only solver offered so far).
+    /// `nelder_mead` (local, the default) or `particle_swarm` (global search in the box).
     #[serde(default = "default_solver")]
     pub solver: String,
-    /// Iteration limit of the solver.
+    /// Iteration limit of the solver (of each start, for a multi-start Nelder–Mead).
     #[serde(default = "default_iterations")]
     pub max_iterations: u64,
+    /// Nelder–Mead only: further starts from the first points of a Halton sequence (bases 2, 3,
+    /// 5, …) in the normalised parameter box, after the stated start; the best result wins.
+    #[serde(default)]
+    pub multi_start: u32,
+    /// Particle swarm only: number of particles.
+    #[serde(default = "default_swarm")]
+    pub swarm_size: u32,
+    /// Particle swarm only: seed of its random numbers (the same seed gives the same run).
+    #[serde(default = "default_one_u64")]
+    pub seed: u64,
     pub parameters: Vec<CalibrationParameter>,
     pub targets: Vec<CalibrationTarget>,
 }
@@ -274,18 +284,29 @@ pub struct CalibrationParameter {
     pub start: f64,
 }
 
-/// One target: a shape measure of an impact at a speed, a stated time after contact.
+/// One target. Three kinds, by `observable`:
+/// - a shape measure (`flattening_ratio`, `height_ratio`, `crater_depth_over_d`, dimensionless)
+///   of an impact at `speed_m_per_s`, `after_contact_s` after contact;
+/// - `rebound_distance_m` of an impact at `speed_m_per_s`, judged as the `[deposition]` section
+///   says;
+/// - a window end (`v_cr_m_per_s`, `v_max_m_per_s`) searched as the `[window]` section says.
+///
+/// The value is given (`value`) or read from `reference-data/published_windows.csv`
+/// (`reference` = a `source` of that file, window ends only).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CalibrationTarget {
-    pub speed_m_per_s: f64,
-    /// `flattening_ratio`, `height_ratio` or `crater_depth_over_d`.
+    /// Impact speed (m/s); shape and rebound targets only.
+    pub speed_m_per_s: Option<f64>,
     pub observable: String,
-    pub value: f64,
+    /// Target value, in the observable's unit.
+    pub value: Option<f64>,
+    /// A `source` of `reference-data/published_windows.csv` to take the value from.
+    pub reference: Option<String>,
     #[serde(default = "default_one")]
     pub weight: f64,
-    /// Time after first contact at which the measure is taken (s).
-    pub after_contact_s: f64,
+    /// Time after first contact at which a shape measure is taken (s); shape targets only.
+    pub after_contact_s: Option<f64>,
     /// Where the target value comes from (a citation, or "synthetic").
     pub source: String,
 }
@@ -387,6 +408,12 @@ fn default_tolerance() -> f64 {
 }
 fn default_solver() -> String {
     "nelder_mead".into()
+}
+fn default_swarm() -> u32 {
+    8
+}
+fn default_one_u64() -> u64 {
+    1
 }
 fn default_iterations() -> u64 {
     40

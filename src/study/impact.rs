@@ -28,7 +28,7 @@ use crate::sph::contact::cohesive_zone::BondCounts;
 use crate::sph::contact::{CONTACT_RANGE, contact_distance};
 use crate::sph::diagnostics::{self, Energy};
 use crate::sph::{Plan, Simulation, SimulationError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// How a run is judged.
@@ -57,7 +57,7 @@ impl Criteria {
 }
 
 /// Deposited or rebounded.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     Deposited,
@@ -65,7 +65,7 @@ pub enum Outcome {
 }
 
 /// Result of one judged impact.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ImpactResult {
     pub speed_m_per_s: f64,
     pub outcome: Outcome,

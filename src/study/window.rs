@@ -26,6 +26,18 @@ pub struct Settings {
     pub tolerance_m_per_s: f64,
 }
 
+impl Settings {
+    /// The search written in a scene's `[window]` section.
+    pub fn from_scene(scene: &crate::scene::Scene) -> Self {
+        Settings {
+            from_m_per_s: scene.window.from_m_per_s,
+            to_m_per_s: scene.window.to_m_per_s,
+            scan_points: scene.window.scan_points as usize,
+            tolerance_m_per_s: scene.window.tolerance_m_per_s,
+        }
+    }
+}
+
 /// Result of a window search.
 #[derive(Clone, Debug, Serialize)]
 pub struct Window {
@@ -98,4 +110,63 @@ pub fn search<E: Send>(
         evaluations,
         notes,
     })
+}
+
+/// Signed margin of a judged run: the rebound distance over the threshold, minus one — positive
+/// when the run rebounded; capped at zero when it deposited (a splat held by bonds whose rim gap
+/// exceeds the threshold still lies on the deposit side).
+pub fn margin(r: &ImpactResult) -> f64 {
+    let m = r.rebound_distance_m / r.rebound_threshold_m - 1.0;
+    if r.outcome == Outcome::Deposited { m.min(0.0) } else { m }
+}
+
+/// Window ends as continuous functions of the model's parameters, for calibration.
+///
+/// A bisected end is a step function of the parameters (it moves in jumps of the bracket
+/// width). Here each end is the linear interpolation of [`margin`] between the two runs of its
+/// final bracket, at the margin's zero: the estimate moves with the rebound distances inside the
+/// bracket, so it is continuous up to the interpolation error (below the bracket width). An end
+/// outside the range is taken at the range bound (`from` for v_cr, `to` for v_max). When nothing
+/// deposits, both ends sit at the speed of smallest margin and `missing_margin` is that margin
+/// (> 0): it shrinks to zero as a window opens there, so a cost built on it stays continuous
+/// across the appearance of a window.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct SmoothEnds {
+    pub v_cr_m_per_s: f64,
+    pub v_max_m_per_s: f64,
+    /// Smallest margin over the runs when no run deposited; 0 otherwise.
+    pub missing_margin: f64,
+}
+
+impl Window {
+    /// The continuous estimate of the ends (see [`SmoothEnds`]).
+    pub fn smooth_ends(&self) -> SmoothEnds {
+        let e = &self.evaluations;
+        if !e.iter().any(|r| r.outcome == Outcome::Deposited) {
+            let best = e.iter().min_by(|a, b| margin(a).total_cmp(&margin(b))).expect("a window search runs");
+            return SmoothEnds {
+                v_cr_m_per_s: best.speed_m_per_s,
+                v_max_m_per_s: best.speed_m_per_s,
+                missing_margin: margin(best),
+            };
+        }
+        // The zero of the margin between the closest runs of opposite outcome either side of `v`.
+        let crossing = |v: f64, below: Outcome| -> f64 {
+            let lo = e.iter().filter(|r| r.speed_m_per_s < v && r.outcome == below).next_back();
+            let hi = e.iter().find(|r| r.speed_m_per_s > v && r.outcome != below);
+            match (lo, hi) {
+                (Some(lo), Some(hi)) => {
+                    let (ml, mh) = (margin(lo), margin(hi));
+                    let f = if ml == mh { 0.5 } else { ml / (ml - mh) };
+                    lo.speed_m_per_s + f.clamp(0.0, 1.0) * (hi.speed_m_per_s - lo.speed_m_per_s)
+                }
+                _ => v,
+            }
+        };
+        SmoothEnds {
+            v_cr_m_per_s: self.v_cr_m_per_s.map_or(self.settings.from_m_per_s, |v| crossing(v, Outcome::Rebounded)),
+            v_max_m_per_s: self.v_max_m_per_s.map_or(self.settings.to_m_per_s, |v| crossing(v, Outcome::Deposited)),
+            missing_margin: 0.0,
+        }
+    }
 }

@@ -2,23 +2,12 @@
 //! parameters the scene does not use.
 
 use super::common;
-use coldspray::calibrate::{self, Problem, Stats};
+use coldspray::calibrate::{self, Problem};
 use coldspray::scene::{self, materials};
-use std::sync::{Arc, Mutex};
 
 fn problem(text: &str, cache: &std::path::Path) -> Problem {
     let path = common::root("studies/calibrate-cu-jc.toml");
-    let scene = scene::parse(&path, text, &[]).unwrap();
-    let params = calibrate::parameters(&scene, &path).unwrap();
-    Problem {
-        scene_text: text.to_string(),
-        scene_path: path,
-        data_dir: materials::default_data_dir(),
-        params,
-        targets: scene.calibration.unwrap().targets,
-        cache_dir: cache.to_path_buf(),
-        stats: Arc::new(Mutex::new(Stats::default())),
-    }
+    Problem::from_text(text, &path, &materials::default_data_dir(), cache).unwrap()
 }
 
 /// Targets made by the solver at A = 90 MPa (8 cells across, to keep the test short); a fit from
@@ -48,7 +37,7 @@ fn recovers_johnson_cook_a_and_resumes_from_cache() {
         text = text.replacen("value = 1.0\n", &format!("value = {:.12}\n", r + 1.0), 1);
     }
     let p = problem(&text.replace("max_iterations = 25", "max_iterations = 20"), &cache);
-    let fit = calibrate::run(p, 20).unwrap();
+    let fit = calibrate::run(p).unwrap();
     let a = fit.best[0];
     eprintln!(
         "recovered A = {a:.4e} Pa (truth {truth:e}), cost {:.3e}, {} iterations, {:?}, intervals {:?}, warnings {:?}",
@@ -56,8 +45,7 @@ fn recovers_johnson_cook_a_and_resumes_from_cache() {
     );
     assert!((a - truth).abs() < 0.1 * truth, "recovered A = {a:e}");
     assert!(!fit.log.is_empty());
-    let again =
-        calibrate::run(problem(&text.replace("max_iterations = 25", "max_iterations = 20"), &cache), 20).unwrap();
+    let again = calibrate::run(problem(&text.replace("max_iterations = 25", "max_iterations = 20"), &cache)).unwrap();
     assert_eq!(again.best, fit.best);
     assert_eq!(again.stats.runs, 0, "a resumed run must find every point in the cache: {:?}", again.stats);
     let _ = std::fs::remove_dir_all(&cache);
@@ -78,4 +66,94 @@ fn parameters_of_unused_terms_are_refused() {
         let err = calibrate::parameters(&scene, &path).expect_err("must be refused").to_string();
         assert!(err.contains("calibration.parameters[0]"), "{err}");
     }
+}
+
+/// A judged impact at `speed` with rebound distance `distance` and threshold 1 (synthetic: the
+/// window code reads only speed, outcome and the two distances).
+fn judged(speed: f64, distance: f64) -> coldspray::study::impact::ImpactResult {
+    let energy = serde_json::json!({
+        "kinetic_j_per_m": 0.0, "internal_j_per_m": 0.0, "plastic_work_j_per_m": 0.0,
+        "viscous_dissipation_j_per_m": 0.0, "contact_j_per_m": 0.0, "adhesion_work_j_per_m": 0.0,
+        "total_j_per_m": 0.0
+    });
+    serde_json::from_value(serde_json::json!({
+        "speed_m_per_s": speed, "outcome": if distance > 1.0 { "rebounded" } else { "deposited" },
+        "rebound_distance_m": distance, "rebound_distance_extrapolated": false, "rebound_threshold_m": 1.0,
+        "contact_time_s": 0.0, "observed_at_s": 0.0, "stopped_early": false, "restitution": 0.0,
+        "bonded_length_m": 0.0, "bonds": null, "flattening_ratio": 1.0, "height_ratio": 1.0,
+        "crater_depth_m": 0.0, "interface_max_temperature_k": null, "interface_max_plastic_strain": 0.0,
+        "energy": energy, "particles": 1, "steps": 1, "wall_time_s": 0.0
+    }))
+    .unwrap()
+}
+
+/// Known case of the continuous window ends: with a rebound distance linear in speed on each
+/// side of the window, the interpolated ends are the exact zeros of the margin (412.7 and
+/// 640.3 m/s), where the bisection midpoints are only within ±5 m/s; with no deposit anywhere
+/// both ends sit at the speed of smallest margin and that margin is reported.
+#[test]
+fn smooth_window_ends_are_the_margin_zeros() {
+    use coldspray::study::window::{Settings, search};
+    let settings = Settings { from_m_per_s: 300.0, to_m_per_s: 1200.0, scan_points: 7, tolerance_m_per_s: 5.0 };
+    let (v1, v2) = (412.7, 640.3);
+    let eval = |v: f64| -> Result<_, ()> { Ok(judged(v, 1.0 + ((v1 - v).max(v - v2)) / 100.0)) };
+    let w = search(&settings, &eval).unwrap();
+    let ends = w.smooth_ends();
+    eprintln!("bisection {:?} {:?}, smooth {ends:?}", w.v_cr_m_per_s, w.v_max_m_per_s);
+    assert!((ends.v_cr_m_per_s - v1).abs() < 1e-9 && (ends.v_max_m_per_s - v2).abs() < 1e-9, "{ends:?}");
+    assert_eq!(ends.missing_margin, 0.0);
+    assert!((w.v_cr_m_per_s.unwrap() - v1).abs() <= 5.0 && (w.v_max_m_per_s.unwrap() - v2).abs() <= 5.0);
+    let none = |v: f64| -> Result<_, ()> { Ok(judged(v, 1.1 + (v - 700.0).abs() / 1000.0)) };
+    let ends = search(&settings, &none).unwrap().smooth_ends();
+    assert_eq!((ends.v_cr_m_per_s, ends.v_max_m_per_s), (750.0, 750.0), "{ends:?}");
+    assert!((ends.missing_margin - 0.15).abs() < 1e-12, "{ends:?}");
+}
+
+/// The Halton design of the multi-start: first points in bases 2 and 3.
+#[test]
+fn halton_design_points() {
+    let expect = [[0.5, 1.0 / 3.0], [0.25, 2.0 / 3.0], [0.75, 1.0 / 9.0], [0.125, 4.0 / 9.0]];
+    for (k, e) in expect.iter().enumerate() {
+        let p = calibrate::halton(k as u32 + 1, 2);
+        assert!((p[0] - e[0]).abs() < 1e-15 && (p[1] - e[1]).abs() < 1e-15, "point {}: {p:?}", k + 1);
+    }
+}
+
+/// Parameter recovery of the cohesive zone. Targets: rebound distances at 500 and 800 m/s made
+/// by the solver at σ0 = 1.4e8 Pa (δc = 1e-6 m) at 8 cells across; a Nelder–Mead fit of log σ0
+/// from 4e7 Pa recovers σ0 within 15 %. The rebound distance at 8 cells is a rough function of
+/// σ0 (bonds break particle by particle), so the fit does not reach cost 0: with both targets
+/// it stopped at 1.47e8 Pa (cost 1e-2); with the 800 m/s target alone it stopped at 2.0e8 Pa,
+/// a second minimum — two speeds are needed. Only σ0 is fitted, δc held: rebound and window data see
+/// the pair mostly through the work of adhesion σ0 δc (see studies/README.md), so fitting both
+/// from two numbers is not identified. The bracket [2e7, 2.5e8] Pa stays where the rebound
+/// distance falls with σ0: at 4e8 Pa the particle rebounds farther again (8 cells, 500 m/s:
+/// 1.3e-5 m against 1.1e-6 m at 2e8), seen while choosing this test.
+#[test]
+fn recovers_cohesive_strength_from_rebound_distances() {
+    let study = std::fs::read_to_string(common::root("studies/al-steel-window-strong-adhesion.toml"))
+        .unwrap()
+        .replace("particles_per_diameter = 16", "particles_per_diameter = 8");
+    let text = format!(
+        "{study}\n[calibration]\nmax_iterations = 10\n\n[[calibration.parameters]]\npath = \"contact.cohesive_zone.sigma0_pa\"\nmin = 2e7\nmax = 2.5e8\nlog = true\nstart = 4e7\n\n\
+         [[calibration.targets]]\nspeed_m_per_s = 500\nobservable = \"rebound_distance_m\"\nvalue = 1.0\nsource = \"synthetic\"\n\n\
+         [[calibration.targets]]\nspeed_m_per_s = 800\nobservable = \"rebound_distance_m\"\nvalue = 1.0\nsource = \"synthetic\"\n"
+    );
+    let cache = std::env::temp_dir().join(format!("coldspray-cal-cz-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cache);
+    std::fs::create_dir_all(&cache).unwrap();
+    let path = common::root("studies/al-steel-window-strong-adhesion.toml");
+    let mut p = Problem::from_text(&text, &path, &materials::default_data_dir(), &cache).unwrap();
+    let truth = 1.4e8;
+    let at_truth = p.evaluate(&[truth]).unwrap().simulated;
+    for (t, v) in p.targets.iter_mut().zip(&at_truth) {
+        t.value = *v;
+    }
+    let fit = calibrate::run(p).unwrap();
+    eprintln!(
+        "targets {at_truth:?}; recovered sigma0 = {:.4e} Pa (truth {truth:e}), cost {:.3e}, {} iterations, {:?}, intervals {:?}, warnings {:?}",
+        fit.best[0], fit.cost, fit.iterations, fit.stats, fit.intervals, fit.warnings
+    );
+    assert!((fit.best[0] - truth).abs() < 0.15 * truth, "recovered sigma0 = {:e}", fit.best[0]);
+    let _ = std::fs::remove_dir_all(&cache);
 }

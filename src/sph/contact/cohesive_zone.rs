@@ -30,7 +30,7 @@ use super::CONTACT_RANGE;
 use crate::sph::neighbours::PairList;
 use crate::sph::plan::CohesiveZone;
 use crate::sph::tensor::Vec2;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 
 /// One bond between particle ids `i < j`.
@@ -44,7 +44,7 @@ pub struct Bond {
 }
 
 /// Counts of bond events, for summaries.
-#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct BondCounts {
     pub formed: u64,
     pub broken: u64,
