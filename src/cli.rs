@@ -845,42 +845,24 @@ fn calibrate_cmd(args: &SceneArgs, out: Option<PathBuf>, resume: bool) -> i32 {
         Err(code) => return code,
     };
     let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-calibration", scene.name)));
-    let problem =
-        match crate::calibrate::Problem::from_file(&args.scene, &args.set, &args.data_dir(), &out.join("cache")) {
-            Ok(p) => p,
-            Err(e) => {
-                eprintln!("error: {e}");
-                return 2;
-            }
-        };
+    if let Err(e) = crate::calibrate::Problem::from_file(&args.scene, &args.set, &args.data_dir(), &out.join("cache")) {
+        eprintln!("error: {e}");
+        return 2;
+    }
     if !resume && let Err(e) = output::prepare_dir(&out, false, &[], &[]) {
         eprintln!("error: {e} (or pass --resume to continue the run there)");
         return 1;
     }
-    let start = Instant::now();
     let bar = spinner(false, "calibrating");
-    let result = crate::calibrate::run(problem);
+    let result = crate::report::calibration::run_study(&args.scene, &args.set, &args.data_dir(), &out);
     bar.finish_and_clear();
-    let fit = match result {
-        Ok(f) => f,
+    let run = match result {
+        Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
             return 3;
         }
     };
-    let run = crate::report::calibration::CalibrationRun {
-        study: args.scene.display().to_string(),
-        name: scene.name.clone(),
-        description: scene.description.clone(),
-        particles_per_diameter: scene.resolution.particles_per_diameter,
-        wall_time_s: start.elapsed().as_secs_f64(),
-        version: output::version(),
-        result: fit,
-    };
-    if let Err(e) = crate::report::calibration::write(&out, &run) {
-        eprintln!("error: {e}");
-        return 1;
-    }
     let fit = &run.result;
     for (p, v) in fit.parameters.iter().zip(&fit.best) {
         eprintln!("{} = {v:.6e}", p.path);

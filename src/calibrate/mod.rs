@@ -23,10 +23,10 @@
 //! solvers are deterministic, so a rerun retraces the same points: interrupted runs resume with
 //! nothing lost and repeated points cost nothing.
 //!
-//! Result: best values, cost, iterations, wall time, linearised 68 % intervals from a
-//! finite-difference Jacobian of the residuals (σ² = SSR/(m − n), cov = σ² (JᵀJ)⁻¹), with a
+//! Result: best values, cost, iterations, wall time, linearised 68 % intervals from a central-
+//! difference Jacobian of the residuals (±5 % of each range) (σ² = SSR/(m − n), cov = σ² (JᵀJ)⁻¹), with a
 //! warning when JᵀJ is rank deficient (condition number above 1e10 or fewer residuals than
-//! parameters), and a one-at-a-time sensitivity table (±5 % of each range).
+//! parameters), and a one-at-a-time sensitivity table from the same points.
 
 use crate::scene::{self, Scene, params};
 use crate::sph::SimulationError;
@@ -650,7 +650,9 @@ pub fn run(problem: Problem) -> Result<Calibrated, CalibrationError> {
     let at_best = problem.evaluate(&best)?;
     let r0 = at_best.residuals.clone();
     let m = r0.len();
-    let step = 0.02;
+    // One pair of points per parameter serves both: ±5 % of the range (central differences
+    // over a step that spans the roughness of a coarse simulation, and the sensitivity table).
+    let step = 0.05;
     let mut jac = DMatrix::<f64>::zeros(m, n);
     let mut sensitivity = Vec::new();
     let sum_sq = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
@@ -665,12 +667,7 @@ pub fn run(problem: Problem) -> Result<Calibrated, CalibrationError> {
         for i in 0..m {
             jac[(i, k)] = (ru[i] - rd[i]) / (up[k] - dn[k]);
         }
-        let (up5, dn5) = (shifted(0.05), shifted(-0.05));
-        sensitivity.push((
-            problem.params[k].path.clone(),
-            sum_sq(&problem.residuals(&problem.values(&dn5))?) - cost,
-            sum_sq(&problem.residuals(&problem.values(&up5))?) - cost,
-        ));
+        sensitivity.push((problem.params[k].path.clone(), sum_sq(&rd) - cost, sum_sq(&ru) - cost));
     }
     let mut warnings = Vec::new();
     let jtj = jac.transpose() * &jac;

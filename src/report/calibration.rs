@@ -4,13 +4,15 @@
 //! iteration and the parameter traces in normalised coordinates.
 
 use super::{ReportError, figures, markdown_table_with};
-use crate::calibrate::{Calibrated, Solver};
+use crate::calibrate::{self, Calibrated, Problem, Solver};
 use crate::output;
+use crate::scene;
 use crate::study::table::{float_column, write_csv};
 use polars::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
+use std::time::Instant;
 
 /// One calibration run as written to calibration.json.
 #[derive(Clone, Debug, Serialize)]
@@ -225,4 +227,29 @@ pub fn write(dir: &Path, run: &CalibrationRun) -> Result<(), ReportError> {
     )
     .map_err(fig)?;
     Ok(())
+}
+
+/// Calibrate the study at `path` (with `--set` overrides), caching its simulations in
+/// `dir/cache` (an earlier cache is reused: resume), and write the report into `dir`.
+pub fn run_study(
+    path: &Path,
+    overrides: &[String],
+    data_dir: &Path,
+    dir: &Path,
+) -> Result<CalibrationRun, ReportError> {
+    let start = Instant::now();
+    let scene = scene::load(path, overrides)?;
+    let problem = Problem::from_file(path, overrides, data_dir, &dir.join("cache")).map_err(other)?;
+    let result = calibrate::run(problem).map_err(other)?;
+    let run = CalibrationRun {
+        study: path.display().to_string(),
+        name: scene.name.clone(),
+        description: scene.description.clone(),
+        particles_per_diameter: scene.resolution.particles_per_diameter,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        version: output::version(),
+        result,
+    };
+    write(dir, &run)?;
+    Ok(run)
 }
