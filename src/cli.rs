@@ -50,6 +50,26 @@ impl SceneArgs {
     }
 }
 
+/// What `bench` times.
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Steps timed at each thread count.
+    #[arg(long, default_value_t = 50)]
+    steps: u64,
+    /// Thread counts to time.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    threads: Vec<usize>,
+    /// Time after first contact at which timing starts (s).
+    #[arg(long, default_value_t = 20e-9)]
+    after_contact_s: f64,
+    /// Also time the scene at these resolutions (cells across the particle) for the scaling
+    /// table: time per step against particle count; e.g. 10,14,20,28.
+    #[arg(long, value_delimiter = ',')]
+    resolutions: Vec<u32>,
+}
+
 /// Where a multi-run command spends its threads (one level of parallelism at a time).
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Parallelism {
@@ -148,19 +168,12 @@ pub enum Command {
         data_dir: Option<PathBuf>,
     },
     /// Time steps of a scene in contact: particles, pairs per step, particle-steps/s and pair
-    /// interactions/s at each thread count, measured in one run; writes bench.json to --out.
+    /// visits/s at each thread count, measured in one run; with --resolutions also the scaling
+    /// table (time per step against particle count). Writes bench.json (and scaling.csv,
+    /// scaling.png/svg) to --out.
     Bench {
         #[command(flatten)]
-        scene: SceneArgs,
-        /// Steps timed at each thread count.
-        #[arg(long, default_value_t = 50)]
-        steps: u64,
-        /// Thread counts to time.
-        #[arg(long, value_delimiter = ',', default_value = "1,2")]
-        threads: Vec<usize>,
-        /// Time after first contact at which timing starts (s).
-        #[arg(long, default_value_t = 20e-9)]
-        after_contact_s: f64,
+        bench: BenchArgs,
         #[command(flatten)]
         output: OutArgs,
     },
@@ -190,6 +203,21 @@ pub enum Command {
         /// Continue in a folder that holds an earlier run (its cache is reused).
         #[arg(long)]
         resume: bool,
+    },
+    /// What each shortcut saves and changes: free flight coasted, early stop, heat conduction
+    /// dropped, each against a run without it at each speed, plus bisection against a sweep.
+    /// Writes shortcuts.json, shortcuts.csv and README.md (the table) to --out.
+    Shortcuts {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Impact speeds (m/s).
+        #[arg(long, value_delimiter = ',', default_value = "450,900")]
+        speeds: Vec<f64>,
+        /// A window.json of this scene's window search (its run count gives the bisection row).
+        #[arg(long, value_name = "FILE")]
+        window: Option<PathBuf>,
+        #[command(flatten)]
+        output: OutArgs,
     },
     /// Stability under stress: a grid over speed, Courant number, resolution and end time; each
     /// cell ends finite with its energy budget closing, or stops with a diagnosis. Writes
@@ -254,13 +282,14 @@ pub fn main() -> i32 {
                 }
             }
         }
-        Command::Bench { scene, steps, threads, after_contact_s, output: OutArgs { out, force } } => {
-            bench(&scene, steps, &threads, after_contact_s, out, force)
-        }
+        Command::Bench { bench: b, output: OutArgs { out, force } } => bench(&b, out, force),
         Command::Converge { scene, resolutions, after_contact_s, output: OutArgs { out, force } } => {
             converge(&scene, &resolutions, after_contact_s, out, force)
         }
         Command::Calibrate { scene, out, resume } => calibrate_cmd(&scene, out, resume),
+        Command::Shortcuts { scene, speeds, window, output: OutArgs { out, force } } => {
+            shortcuts(&scene, &speeds, window.as_deref(), out, force)
+        }
         Command::Stress {
             scene,
             speeds,
@@ -689,99 +718,114 @@ fn compare(args: &SceneArgs, profile_path: &Path, out: Option<PathBuf>, force: b
     0
 }
 
-/// One timing of `bench`.
-#[derive(Serialize)]
-struct BenchRow {
-    threads: usize,
-    steps: u64,
-    seconds: f64,
-    particle_steps_per_s: f64,
-    pair_interactions_per_s: f64,
-}
-
-fn bench(args: &SceneArgs, steps: u64, threads: &[usize], after: f64, out: Option<PathBuf>, force: bool) -> i32 {
-    let (scene, plan) = match scene::load_plan(&args.scene, &args.set, &args.data_dir()) {
+fn bench(args: &BenchArgs, out: Option<PathBuf>, force: bool) -> i32 {
+    use crate::study::bench;
+    let (scene, plan) = match scene::load_plan(&args.scene.scene, &args.scene.set, &args.scene.data_dir()) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("error: {e}");
             return 2;
         }
     };
-    if steps == 0 || threads.is_empty() || threads.contains(&0) {
-        eprintln!("error: --steps must be ≥ 1 and every --threads entry ≥ 1");
+    if args.steps == 0 || args.threads.is_empty() || args.threads.contains(&0) || args.resolutions.contains(&0) {
+        eprintln!("error: --steps must be ≥ 1, every --threads entry ≥ 1 and every --resolutions entry ≥ 1");
         return 2;
     }
     let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-bench", scene.name)));
-    if let Err(e) = output::prepare_dir(&out, force, &["bench.json"], &[]) {
+    let files = ["bench.json", "scaling.csv", "scaling.png", "scaling.svg"];
+    if let Err(e) = output::prepare_dir(&out, force, &files, &[]) {
         eprintln!("error: {e}");
         return 1;
     }
-    let start = match impact::run_past_contact(plan, after, true) {
-        Ok((sim, _)) => sim,
+    let bar = spinner(false, "timing the scene");
+    let main = match bench::bench_plan(plan, args.after_contact_s, args.steps, &args.threads) {
+        Ok(b) => b,
         Err(e) => {
+            bar.finish_and_clear();
             eprintln!("error: {e}");
             return 3;
         }
     };
-    let particles = start.particles.len();
-    let pairs_per_step = 2 * (start.neighbours.same.len() + start.neighbours.cross.len());
-    let mut rows = Vec::new();
-    for &t in threads {
-        let pool = match rayon::ThreadPoolBuilder::new().num_threads(t).build() {
-            Ok(p) => p,
-            Err(e) => {
-                eprintln!("error: {e}");
-                return 1;
+    for t in &main.timings {
+        bar.println(format!(
+            "{} thread(s): {} particles, {} list pairs, {:.0} live pair visits per step, {:.3e} particle-steps/s, {:.3e} pair visits/s",
+            t.threads, main.particles, main.list_pairs, main.live_pair_visits_per_step, t.particle_steps_per_s, t.pair_visits_per_s
+        ));
+    }
+    let mut scaling = Vec::new();
+    for &n in &args.resolutions {
+        bar.set_message(format!("scaling: {n} cells across"));
+        let mut s = scene.clone();
+        s.particle.velocity_m_per_s = scene.particle.velocity_m_per_s;
+        s.resolution.particles_per_diameter = n;
+        let row = scene::resolve(&s, &args.scene.scene, &args.scene.data_dir())
+            .map_err(|e| e.to_string())
+            .and_then(|plan| bench::bench_plan(plan, args.after_contact_s, args.steps, &args.threads));
+        match row {
+            Ok(b) => {
+                bar.println(format!(
+                    "  {n} cells: {} particles, {}",
+                    b.particles,
+                    b.timings
+                        .iter()
+                        .map(|t| format!("{:.3e} s/step on {}", t.seconds_per_step, t.threads))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+                scaling.push(bench::ScalingRow { particles_per_diameter: n, bench: b });
             }
-        };
-        let mut sim = start.clone();
-        let timed = pool.install(|| {
-            let t0 = Instant::now();
-            for _ in 0..steps {
-                sim.step()?;
-            }
-            Ok::<f64, crate::sph::SimulationError>(t0.elapsed().as_secs_f64())
-        });
-        let secs = match timed {
-            Ok(s) => s,
             Err(e) => {
-                eprintln!("error: {e}");
+                bar.finish_and_clear();
+                eprintln!("error: at {n} cells: {e}");
                 return 3;
             }
-        };
-        let row = BenchRow {
-            threads: t,
-            steps,
-            seconds: secs,
-            particle_steps_per_s: (particles as u64 * steps) as f64 / secs,
-            pair_interactions_per_s: (pairs_per_step as u64 * steps) as f64 / secs,
-        };
-        eprintln!(
-            "{t} thread(s): {particles} particles, {pairs_per_step} pair interactions per step, {:.3e} particle-steps/s, {:.3e} pair interactions/s",
-            row.particle_steps_per_s, row.pair_interactions_per_s
-        );
-        rows.push(row);
+        }
     }
+    bar.finish_and_clear();
+    let exponents: Vec<(usize, Option<f64>)> = args
+        .threads
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let pts: Vec<(f64, f64)> =
+                scaling.iter().map(|r| (r.bench.particles as f64, r.bench.timings[k].seconds_per_step)).collect();
+            (t, bench::log_log_slope(&pts))
+        })
+        .collect();
     #[derive(Serialize)]
     struct BenchFile<'a> {
         scene: String,
-        particles: usize,
-        pair_interactions_per_step: usize,
         version: String,
-        rows: &'a [BenchRow],
+        after_contact_s: f64,
+        bench: &'a bench::Bench,
         speedup_over_first: Vec<f64>,
+        scaling: &'a [bench::ScalingRow],
+        /// (threads, least-squares exponent of s/step against particles).
+        scaling_exponents: &'a [(usize, Option<f64>)],
     }
     let file = BenchFile {
-        scene: args.scene.display().to_string(),
-        particles,
-        pair_interactions_per_step: pairs_per_step,
+        scene: args.scene.scene.display().to_string(),
         version: output::version(),
-        speedup_over_first: rows.iter().map(|r| rows[0].seconds / r.seconds).collect(),
-        rows: &rows,
+        after_contact_s: args.after_contact_s,
+        speedup_over_first: main.timings.iter().map(|r| main.timings[0].seconds / r.seconds).collect(),
+        bench: &main,
+        scaling: &scaling,
+        scaling_exponents: &exponents,
     };
     if let Err(e) = output::write_json(&out.join("bench.json"), &file) {
         eprintln!("error: {e}");
         return 1;
+    }
+    if !scaling.is_empty()
+        && let Err(e) = crate::report::write_scaling(&out, &scaling, &args.threads)
+    {
+        eprintln!("error: {e}");
+        return 1;
+    }
+    for (t, e) in &exponents {
+        if let Some(e) = e {
+            eprintln!("time per step ∝ particles^{e:.3} on {t} thread(s)");
+        }
     }
     0
 }
@@ -878,6 +922,79 @@ fn calibrate_cmd(args: &SceneArgs, out: Option<PathBuf>, resume: bool) -> i32 {
     );
     for w in &fit.warnings {
         eprintln!("warning: {w}");
+    }
+    0
+}
+
+fn shortcuts(args: &SceneArgs, speeds: &[f64], window: Option<&Path>, out: Option<PathBuf>, force: bool) -> i32 {
+    use crate::study::shortcuts;
+    let scene = match load_scene(args) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    if speeds.is_empty() || speeds.iter().any(|v| !(*v > 0.0 && *v <= 1e4)) {
+        eprintln!("error: --speeds: every speed must lie in (0, 1e4] m/s");
+        return 2;
+    }
+    let bisection = match window {
+        None => None,
+        Some(f) => {
+            let runs = std::fs::read_to_string(f)
+                .map_err(|e| e.to_string())
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).map_err(|e| e.to_string()))
+                .and_then(|v| v["runs"].as_u64().ok_or_else(|| "field `runs`: missing or not a count".to_string()));
+            match runs {
+                Ok(r) => Some(shortcuts::bisection_row(&window_search::Settings::from_scene(&scene), r as usize)),
+                Err(e) => {
+                    eprintln!("error: {}: {e}", f.display());
+                    return 2;
+                }
+            }
+        }
+    };
+    let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-shortcuts", scene.name)));
+    if let Err(e) = output::prepare_dir(&out, force, &["shortcuts.json", "shortcuts.csv", "README.md"], &[]) {
+        eprintln!("error: {e}");
+        return 1;
+    }
+    let bar = spinner(false, "runs with and without each shortcut");
+    let rows = shortcuts::measure(&scene, &args.scene, &args.data_dir(), speeds);
+    bar.finish_and_clear();
+    let rows = match rows {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 3;
+        }
+    };
+    #[derive(Serialize)]
+    struct File<'a> {
+        scene: String,
+        version: String,
+        rows: &'a [shortcuts::Row],
+        bisection: Option<shortcuts::BisectionRow>,
+    }
+    let file = File { scene: args.scene.display().to_string(), version: output::version(), rows: &rows, bisection };
+    let written = output::write_json(&out.join("shortcuts.json"), &file).map_err(|e| e.to_string()).and_then(|_| {
+        crate::report::write_shortcuts(&out, &scene, &rows, file.bisection.as_ref()).map_err(|e| e.to_string())
+    });
+    if let Err(e) = written {
+        eprintln!("error: {e}");
+        return 1;
+    }
+    for r in &rows {
+        eprintln!(
+            "{:>20} at {:6.1} m/s: steps {} vs {}, {:?}/{:?}, rebound change {:.2e} (tolerance {}){}",
+            r.shortcut,
+            r.speed_m_per_s,
+            r.steps_with,
+            r.steps_without,
+            r.outcome_with,
+            r.outcome_without,
+            r.relative_change,
+            r.tolerance,
+            if r.within_tolerance { "" } else { "  OUTSIDE THE TOLERANCE" }
+        );
     }
     0
 }

@@ -368,7 +368,7 @@ pub fn window_page(
                 s,
                 "| {:.1} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {} |",
                 e.speed_m_per_s,
-                if e.outcome == Outcome::Deposited { "deposited" } else { "rebounded" },
+                e.outcome.name(),
                 e.rebound_distance_m * 1e6,
                 e.restitution,
                 e.bonded_length_m * 1e6,
@@ -382,6 +382,102 @@ pub fn window_page(
         let _ = writeln!(s);
     }
     s
+}
+
+/// The scaling table of `bench` (scaling.csv through polars) and its figure: time per step
+/// against particle count at each thread count, log–log.
+pub fn write_scaling(
+    dir: &Path,
+    rows: &[crate::study::bench::ScalingRow],
+    threads: &[usize],
+) -> Result<(), ReportError> {
+    let other = |e: PolarsError| ReportError::Other(e.to_string());
+    let col = |name: &str, f: &dyn Fn(&crate::study::bench::ScalingRow) -> f64| {
+        crate::study::table::float_column(name, rows, f)
+    };
+    let mut cols = vec![
+        col("particles_per_diameter", &|r| r.particles_per_diameter as f64),
+        col("particles", &|r| r.bench.particles as f64),
+        col("list_pairs", &|r| r.bench.list_pairs as f64),
+        col("live_pair_visits_per_step", &|r| r.bench.live_pair_visits_per_step),
+    ];
+    for (k, t) in threads.iter().enumerate() {
+        cols.push(col(&format!("seconds_per_step_{t}_threads"), &|r| r.bench.timings[k].seconds_per_step));
+        cols.push(col(&format!("particle_steps_per_s_{t}_threads"), &|r| r.bench.timings[k].particle_steps_per_s));
+    }
+    let mut df = DataFrame::new_infer_height(cols).map_err(other)?;
+    crate::study::table::write_csv(&mut df, &dir.join("scaling.csv"), 6).map_err(other)?;
+    let series: Vec<(String, Vec<(f64, f64)>)> = threads
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let pts = rows
+                .iter()
+                .map(|r| ((r.bench.particles as f64).log10(), r.bench.timings[k].seconds_per_step.log10()))
+                .collect();
+            (format!("{t} thread(s)"), pts)
+        })
+        .collect();
+    let series: Vec<(&str, Vec<(f64, f64)>)> = series.iter().map(|(n, p)| (n.as_str(), p.clone())).collect();
+    let (title, x, y) = ("Time per step against particle count", "log10 particles", "log10 seconds per step");
+    figures::both(
+        &dir.join("scaling"),
+        (900, 600),
+        |r| figures::lines(r, title, x, y, &series),
+        |r| figures::lines(r, title, x, y, &series),
+    )
+    .map_err(|e| ReportError::Other(format!("figure: {e}")))
+}
+
+/// The shortcut table (shortcuts.csv through polars, README.md with the same table).
+pub fn write_shortcuts(
+    dir: &Path,
+    scene: &Scene,
+    rows: &[crate::study::shortcuts::Row],
+    bisection: Option<&crate::study::shortcuts::BisectionRow>,
+) -> Result<(), ReportError> {
+    use crate::study::shortcuts::Row;
+    let other = |e: PolarsError| ReportError::Other(e.to_string());
+    let f = |name: &str, g: fn(&Row) -> f64| crate::study::table::float_column(name, rows, g);
+    let text = |name: &str, g: fn(&Row) -> String| Column::new(name.into(), rows.iter().map(g).collect::<Vec<_>>());
+    let mut df = DataFrame::new_infer_height(vec![
+        text("shortcut", |r| r.shortcut.to_string()),
+        f("speed_m_per_s", |r| r.speed_m_per_s),
+        f("steps_with", |r| r.steps_with as f64),
+        f("steps_without", |r| r.steps_without as f64),
+        f("steps_saved_fraction", |r| 1.0 - r.steps_with as f64 / r.steps_without as f64),
+        f("wall_with_s", |r| r.wall_with_s),
+        f("wall_without_s", |r| r.wall_without_s),
+        f("wall_saved_fraction", |r| 1.0 - r.wall_with_s / r.wall_without_s),
+        text("outcome_with", |r| r.outcome_with.name().to_string()),
+        text("outcome_without", |r| r.outcome_without.name().to_string()),
+        f("rebound_with_um", |r| r.rebound_with_m * 1e6),
+        f("rebound_without_um", |r| r.rebound_without_m * 1e6),
+        f("relative_change", |r| r.relative_change),
+        f("tolerance", |r| r.tolerance),
+        text("within_tolerance", |r| if r.within_tolerance { "yes" } else { "NO" }.to_string()),
+    ])
+    .map_err(other)?;
+    crate::study::table::write_csv(&mut df, &dir.join("shortcuts.csv"), 6).map_err(other)?;
+    let mut page = format!(
+        "# Shortcuts: time saved and change in the answer ({})\n\n{} particles across the diameter; code {}. Each row: the scene as written against one run without that shortcut (see `src/study/shortcuts.rs`). Relative change = |rebound distance with − without| / max(without, threshold).\n\n",
+        scene.name,
+        scene.resolution.particles_per_diameter,
+        output::version()
+    );
+    page.push_str(&markdown_table(&df, 3));
+    if let Some(b) = bisection {
+        let _ = write!(
+            page,
+            "\nBisection instead of a sweep: the window search took {} runs; a sweep resolving the ends to ± {} m/s needs {} runs: {:.0} % of the runs saved (ends equal to ± the tolerance by construction).\n",
+            b.runs_bisection,
+            b.tolerance_m_per_s,
+            b.runs_sweep,
+            100.0 * b.saved_fraction
+        );
+    }
+    page.push_str("\nTerms off by plan: a scene without a cohesive zone, artificial stress or conduction runs no such pass and allocates none of its state (tests/suite/cohesion.rs, tests/suite/runs.rs count the passes).\n");
+    std::fs::write(dir.join("README.md"), page).map_err(|e| ReportError::Other(e.to_string()))
 }
 
 /// Regenerate every report into `out`.

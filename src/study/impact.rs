@@ -64,6 +64,16 @@ pub enum Outcome {
     Rebounded,
 }
 
+impl Outcome {
+    /// The name used in tables and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Deposited => "deposited",
+            Outcome::Rebounded => "rebounded",
+        }
+    }
+}
+
 /// Result of one judged impact.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ImpactResult {

@@ -1,6 +1,6 @@
 //! Tables of impact results through polars: CSV (fixed precision) and Parquet.
 
-use super::impact::{ImpactResult, Outcome};
+use super::impact::ImpactResult;
 use super::trends::Case;
 use polars::prelude::*;
 use std::path::Path;
@@ -13,13 +13,7 @@ pub fn float_column<T>(name: &str, rows: &[T], f: impl Fn(&T) -> f64) -> Column 
 /// One row per impact result; column names carry units.
 pub fn impacts(results: &[ImpactResult]) -> PolarsResult<DataFrame> {
     let f = |g: fn(&ImpactResult) -> f64| results.iter().map(g).collect::<Vec<f64>>();
-    let outcome: Vec<&str> = results
-        .iter()
-        .map(|r| match r.outcome {
-            Outcome::Deposited => "deposited",
-            Outcome::Rebounded => "rebounded",
-        })
-        .collect();
+    let outcome: Vec<&str> = results.iter().map(|r| r.outcome.name()).collect();
     DataFrame::new_infer_height(vec![
         Column::new("speed_m_per_s".into(), f(|r| r.speed_m_per_s)),
         Column::new("outcome".into(), outcome),

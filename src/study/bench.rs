@@ -1,0 +1,102 @@
+//! Throughput of the step loop, and how it scales with the particle count and the threads.
+//!
+//! A scene is run to a stated time after first contact (so that the contact passes and the
+//! plastic flow are live), then the same state is stepped `steps` times on a pool of each thread
+//! count. Reported: particles, pairs in the neighbour list (with the Verlet skin), live pair
+//! visits per step (pairs inside the support, both stages of the midpoint step, from the pass
+//! counters), seconds per step, particle-steps/s and pair visits/s. Performance is measured,
+//! never asserted: the numbers go to `reports/bench/`.
+//!
+//! Scaling: the same at a ladder of resolutions; the exponent of time per step against
+//! particles is the least-squares slope in log–log (1 means linear).
+
+use super::impact;
+use crate::sph::{Plan, Simulation};
+use serde::Serialize;
+use std::time::Instant;
+
+/// One timing.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Timing {
+    pub threads: usize,
+    pub steps: u64,
+    pub seconds: f64,
+    pub seconds_per_step: f64,
+    pub particle_steps_per_s: f64,
+    pub pair_visits_per_s: f64,
+}
+
+/// Timings of one state at several thread counts.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Bench {
+    pub particles: usize,
+    /// Directed pairs of the same-body and cross-body neighbour lists (skin included).
+    pub list_pairs: usize,
+    /// Directed pairs inside the support visited per step (two stages).
+    pub live_pair_visits_per_step: f64,
+    pub timings: Vec<Timing>,
+}
+
+/// Step `start` `steps` times on `threads` threads.
+pub fn time_steps(start: &Simulation, steps: u64, threads: usize) -> Result<(Timing, f64), String> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+    let mut sim = start.clone();
+    let before = sim.counters.same_pair_visits + sim.counters.cross_pair_visits;
+    let seconds = pool.install(|| {
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            sim.step()?;
+        }
+        Ok::<f64, crate::sph::SimulationError>(t0.elapsed().as_secs_f64())
+    });
+    let seconds = seconds.map_err(|e| e.to_string())?;
+    let visits = (sim.counters.same_pair_visits + sim.counters.cross_pair_visits - before) as f64;
+    let n = sim.particles.len() as f64;
+    let timing = Timing {
+        threads,
+        steps,
+        seconds,
+        seconds_per_step: seconds / steps as f64,
+        particle_steps_per_s: n * steps as f64 / seconds,
+        pair_visits_per_s: visits / seconds,
+    };
+    Ok((timing, visits / steps as f64))
+}
+
+/// Run `plan` to `after_contact_s` after contact, then time `steps` steps at each thread count.
+pub fn bench_plan(plan: Plan, after_contact_s: f64, steps: u64, threads: &[usize]) -> Result<Bench, String> {
+    let (start, _) = impact::run_past_contact(plan, after_contact_s, true).map_err(|e| e.to_string())?;
+    let mut timings = Vec::new();
+    let mut visits = 0.0;
+    for &t in threads {
+        let (timing, v) = time_steps(&start, steps, t)?;
+        visits = v;
+        timings.push(timing);
+    }
+    Ok(Bench {
+        particles: start.particles.len(),
+        list_pairs: start.neighbours.same.len() + start.neighbours.cross.len(),
+        live_pair_visits_per_step: visits,
+        timings,
+    })
+}
+
+/// One resolution of the scaling ladder.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ScalingRow {
+    pub particles_per_diameter: u32,
+    pub bench: Bench,
+}
+
+/// Least-squares slope of ln y against ln x.
+pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
+    if points.len() < 2 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}

@@ -1,0 +1,128 @@
+//! What each shortcut saves and what it changes: one row per shortcut and speed.
+//!
+//! The reference run is the scene as written (every shortcut it allows taken). For each shortcut
+//! one run differs from it only in that shortcut:
+//! - `free_flight`: the flight before first contact integrated step by step instead of coasted
+//!   exactly (`Simulation::coast`);
+//! - `early_stop`: the run continued to the observation time instead of stopping once a rebound
+//!   is decided (the reported rebound distance of an early stop is extrapolated);
+//! - `no_heat_conduction`: a plan with the conduction pass dropped, against the scene's plan with
+//!   it (only when the scene conducts heat). Over the 100 ns of an impact the diffusion length
+//!   √(κt) of Al is about 3 µm, two spacings at 16 cells, so this one is a modelling choice
+//!   whose effect is measured here, not assumed.
+//!
+//! Answer compared: the outcome (must be equal) and the rebound distance (relative change within
+//! the row's stated tolerance). Time saved: 1 − steps(shortcut)/steps(without) and the same in
+//! wall time; runs are sequential on the same pool so that their wall times compare.
+//!
+//! Bisection instead of a sweep ([`bisection_row`]): the runs of a window search against the
+//! runs of a sweep at a spacing of twice the tolerance (the same resolution of the ends), so the
+//! ends agree to ± the tolerance by construction; time saved counts runs.
+
+use super::impact::{self, Criteria, ImpactResult, Outcome};
+use super::window::Settings;
+use crate::scene::{self, Scene};
+use serde::Serialize;
+use std::path::Path;
+
+/// One shortcut at one speed.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Row {
+    pub shortcut: &'static str,
+    pub speed_m_per_s: f64,
+    /// Steps and wall time with the shortcut taken.
+    pub steps_with: u64,
+    pub wall_with_s: f64,
+    /// Steps and wall time without it.
+    pub steps_without: u64,
+    pub wall_without_s: f64,
+    pub outcome_with: Outcome,
+    pub outcome_without: Outcome,
+    pub rebound_with_m: f64,
+    pub rebound_without_m: f64,
+    /// |rebound with − without| / max(rebound without, threshold).
+    pub relative_change: f64,
+    /// Bound on `relative_change` (the outcome must also be equal).
+    pub tolerance: f64,
+    pub within_tolerance: bool,
+}
+
+/// Tolerance of the rebound distance for the exact and extrapolating shortcuts: the early stop
+/// extrapolates at the separation speed while the free particle still rings (0.5 % measured at
+/// 900 m/s, 10 cells); 5 % stays far inside the gap between a rebound and a deposit.
+pub const EXACT_TOLERANCE: f64 = 0.05;
+/// Tolerance for dropping heat conduction: 10 % of the rebound distance.
+pub const CONDUCTION_TOLERANCE: f64 = 0.10;
+
+fn row(shortcut: &'static str, with: &ImpactResult, without: &ImpactResult, tolerance: f64) -> Row {
+    let scale = without.rebound_distance_m.max(without.rebound_threshold_m);
+    let relative_change = (with.rebound_distance_m - without.rebound_distance_m).abs() / scale;
+    Row {
+        shortcut,
+        speed_m_per_s: with.speed_m_per_s,
+        steps_with: with.steps,
+        wall_with_s: with.wall_time_s,
+        steps_without: without.steps,
+        wall_without_s: without.wall_time_s,
+        outcome_with: with.outcome,
+        outcome_without: without.outcome,
+        rebound_with_m: with.rebound_distance_m,
+        rebound_without_m: without.rebound_distance_m,
+        relative_change,
+        tolerance,
+        within_tolerance: with.outcome == without.outcome && relative_change <= tolerance,
+    }
+}
+
+/// Measure every shortcut the scene takes at each speed (m/s).
+pub fn measure(scene: &Scene, path: &Path, data_dir: &Path, speeds: &[f64]) -> Result<Vec<Row>, String> {
+    let run = |s: &Scene, criteria: &Criteria, v: f64| -> Result<ImpactResult, String> {
+        let mut s = s.clone();
+        s.particle.velocity_m_per_s = v;
+        let plan = scene::resolve(&s, path, data_dir).map_err(|e| e.to_string())?;
+        impact::run(plan, criteria).map_err(|e| format!("at {v} m/s: {e}"))
+    };
+    let criteria = Criteria::from_scene(scene);
+    let conducts = scene.thermal.as_ref().is_some_and(|t| t.conduction);
+    let mut rows = Vec::new();
+    for &v in speeds {
+        let reference = run(scene, &criteria, v)?;
+        if criteria.skip_free_flight {
+            let full = run(scene, &Criteria { skip_free_flight: false, ..criteria }, v)?;
+            rows.push(row("free_flight", &reference, &full, EXACT_TOLERANCE));
+        }
+        if criteria.early_stop {
+            let full = run(scene, &Criteria { early_stop: false, ..criteria }, v)?;
+            rows.push(row("early_stop", &reference, &full, EXACT_TOLERANCE));
+        }
+        if conducts {
+            let mut s = scene.clone();
+            if let Some(t) = s.thermal.as_mut() {
+                t.conduction = false;
+            }
+            let without_pass = run(&s, &criteria, v)?;
+            rows.push(row("no_heat_conduction", &without_pass, &reference, CONDUCTION_TOLERANCE));
+        }
+    }
+    Ok(rows)
+}
+
+/// Bisection against a sweep of the same end resolution.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct BisectionRow {
+    pub runs_bisection: usize,
+    pub runs_sweep: usize,
+    pub saved_fraction: f64,
+    pub tolerance_m_per_s: f64,
+}
+
+/// The bisection row of a window search with `settings` that took `runs_bisection` runs.
+pub fn bisection_row(s: &Settings, runs_bisection: usize) -> BisectionRow {
+    let runs_sweep = ((s.to_m_per_s - s.from_m_per_s) / (2.0 * s.tolerance_m_per_s)).ceil() as usize + 1;
+    BisectionRow {
+        runs_bisection,
+        runs_sweep,
+        saved_fraction: 1.0 - runs_bisection as f64 / runs_sweep as f64,
+        tolerance_m_per_s: s.tolerance_m_per_s,
+    }
+}
