@@ -188,6 +188,10 @@ pub enum Command {
         /// Time after first contact at which shapes are taken (s).
         #[arg(long, default_value_t = 100e-9)]
         after_contact_s: f64,
+        /// Converge the deposition window instead: the study's window search (its [window]
+        /// section) at each resolution; writes window_converge.json and README.md.
+        #[arg(long)]
+        window: bool,
         #[command(flatten)]
         output: OutArgs,
     },
@@ -283,7 +287,10 @@ pub fn main() -> i32 {
             }
         }
         Command::Bench { bench: b, output: OutArgs { out, force } } => bench(&b, out, force),
-        Command::Converge { scene, resolutions, after_contact_s, output: OutArgs { out, force } } => {
+        Command::Converge { scene, resolutions, window: true, output: OutArgs { out, force }, .. } => {
+            converge_window(&scene, &resolutions, out, force)
+        }
+        Command::Converge { scene, resolutions, after_contact_s, window: false, output: OutArgs { out, force } } => {
             converge(&scene, &resolutions, after_contact_s, out, force)
         }
         Command::Calibrate { scene, out, resume } => calibrate_cmd(&scene, out, resume),
@@ -877,6 +884,56 @@ fn converge(args: &SceneArgs, resolutions: &[u32], after: f64, out: Option<PathB
         eprintln!("{}: order {:?}, Richardson {:?} {}", e.observable, e.observed_order, e.richardson, e.note);
     }
     if let Err(e) = output::write_json(&out.join("converge.json"), &c) {
+        eprintln!("error: {e}");
+        return 1;
+    }
+    0
+}
+
+fn converge_window(args: &SceneArgs, resolutions: &[u32], out: Option<PathBuf>, force: bool) -> i32 {
+    let scene = match load_scene(args) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    if resolutions.windows(2).any(|w| w[1] <= w[0]) {
+        eprintln!("error: --resolutions must increase");
+        return 2;
+    }
+    let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-window-converge", scene.name)));
+    if let Err(e) = output::prepare_dir(&out, force, &["window_converge.json", "README.md"], &[]) {
+        eprintln!("error: {e}");
+        return 1;
+    }
+    let bar = spinner(false, "window searches");
+    let mut levels = Vec::new();
+    for &n in resolutions {
+        bar.set_message(format!("window search at {n} cells across"));
+        let mut overrides = args.set.clone();
+        overrides.push(format!("resolution.particles_per_diameter={n}"));
+        match crate::report::run_window(&args.scene, &overrides, &args.data_dir()) {
+            Ok((_, w, wall)) => {
+                bar.println(format!(
+                    "{n:>4} cells: v_cr {:?}, v_max {:?} m/s ({} runs, {wall:.0} s)",
+                    w.v_cr_m_per_s,
+                    w.v_max_m_per_s,
+                    w.evaluations.len()
+                ));
+                levels.push(crate::report::WindowLevel::new(n, &w, wall));
+            }
+            Err(e) => {
+                bar.finish_and_clear();
+                eprintln!("error: at {n} cells: {e}");
+                return 3;
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let written =
+        output::write_json(&out.join("window_converge.json"), &levels).map_err(|e| e.to_string()).and_then(|_| {
+            std::fs::write(out.join("README.md"), crate::report::window_converge_page(&scene, &levels))
+                .map_err(|e| e.to_string())
+        });
+    if let Err(e) = written {
         eprintln!("error: {e}");
         return 1;
     }

@@ -384,6 +384,73 @@ pub fn window_page(
     s
 }
 
+/// One resolution of a window convergence study.
+#[derive(Clone, Debug, Serialize)]
+pub struct WindowLevel {
+    pub particles_per_diameter: u32,
+    pub particles: usize,
+    pub runs: usize,
+    pub wall_time_s: f64,
+    /// Bisection ends (m/s), `None` outside the range.
+    pub v_cr_m_per_s: Option<f64>,
+    pub v_max_m_per_s: Option<f64>,
+    pub tolerance_m_per_s: f64,
+    /// The ends interpolated in their last bracket (see `study::window::SmoothEnds`).
+    pub smooth: window_search::SmoothEnds,
+}
+
+impl WindowLevel {
+    pub fn new(n: u32, w: &Window, wall: f64) -> Self {
+        WindowLevel {
+            particles_per_diameter: n,
+            particles: w.evaluations.first().map_or(0, |e| e.particles),
+            runs: w.evaluations.len(),
+            wall_time_s: wall,
+            v_cr_m_per_s: w.v_cr_m_per_s,
+            v_max_m_per_s: w.v_max_m_per_s,
+            tolerance_m_per_s: w.tolerance_m_per_s,
+            smooth: w.smooth_ends(),
+        }
+    }
+}
+
+/// The window convergence page: one row per resolution, ends with their tolerance, largest
+/// change between successive resolutions.
+pub fn window_converge_page(scene: &Scene, levels: &[WindowLevel]) -> String {
+    let end = |v: Option<f64>| v.map_or("outside the range".to_string(), |v| format!("{v:.1}"));
+    let mut s = format!(
+        "# Window against resolution: {}\n\n{}\n\nCode {}. Ends are bisection midpoints known to ± the tolerance; \"interpolated\" is the continuous estimate used by calibration.\n\n| cells across | particles | runs | wall (s) | v_cr (m/s) | v_max (m/s) | ± (m/s) | v_max interpolated (m/s) |\n|---|---|---|---|---|---|---|---|\n",
+        scene.name,
+        scene.description,
+        output::version()
+    );
+    for l in levels {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.0} | {} | {} | {} | {:.1} |",
+            l.particles_per_diameter,
+            l.particles,
+            l.runs,
+            l.wall_time_s,
+            end(l.v_cr_m_per_s),
+            end(l.v_max_m_per_s),
+            l.tolerance_m_per_s,
+            l.smooth.v_max_m_per_s
+        );
+    }
+    let steps: Vec<String> = levels
+        .windows(2)
+        .filter_map(|w| {
+            let d = w[1].v_max_m_per_s? - w[0].v_max_m_per_s?;
+            Some(format!("{} → {} cells: {d:+.1} m/s", w[0].particles_per_diameter, w[1].particles_per_diameter))
+        })
+        .collect();
+    if !steps.is_empty() {
+        let _ = writeln!(s, "\nChange of v_max between successive resolutions: {}.", steps.join("; "));
+    }
+    s
+}
+
 /// The scaling table of `bench` (scaling.csv through polars) and its figure: time per step
 /// against particle count at each thread count, log–log.
 pub fn write_scaling(
@@ -492,7 +559,7 @@ pub fn generate(out: &Path, data_dir: &Path, overrides: &[String]) -> Result<Vec
 
     let start = Instant::now();
     let mut studies = Vec::new();
-    for name in ["al-steel-window", "al-steel-window-strong-adhesion"] {
+    for name in ["al-steel-window", "al-steel-window-strong-adhesion", "al-steel-window-calibrated"] {
         let (scene, w, wall) = run_window(&root.join(format!("studies/{name}.toml")), overrides, data_dir)?;
         let dir = out.join(name);
         std::fs::create_dir_all(&dir).map_err(|e| ReportError::Other(e.to_string()))?;
@@ -544,5 +611,13 @@ pub fn generate(out: &Path, data_dir: &Path, overrides: &[String]) -> Result<Vec
         &format!("{:.0} s", start.elapsed().as_secs_f64()),
     );
     std::fs::write(dir.join("README.md"), page).map_err(|e| ReportError::Other(e.to_string()))?;
+
+    // Calibrations, each with its simulation cache in <out>/<name>/cache (kept out of git): a
+    // rerun on the same machine replays them from the cache.
+    for name in ["calibrate-cu-jc", "calibrate-al-steel"] {
+        let dir = out.join(name);
+        calibration::run_study(&root.join(format!("studies/{name}.toml")), overrides, data_dir, &dir)?;
+        written.push(dir);
+    }
     Ok(written)
 }

@@ -163,7 +163,8 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
     let h = scene.resolution.smoothing_length_over_spacing * dp;
     let nx = (scene.substrate.width_diameters * ppd as f64).round() as usize;
     let ny = (scene.substrate.height_diameters * ppd as f64).round() as usize;
-    let estimated = nx * ny + ppd * ppd;
+    let particle_rows = scene.particle.length_m.map_or(ppd, |l| (l / dp).round() as usize);
+    let estimated = nx * ny + ppd * particle_rows;
     if estimated > MAX_PARTICLES {
         return Err(invalid(
             "resolution.particles_per_diameter",
@@ -172,19 +173,36 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             ),
         ));
     }
-    let fixed_rows = scene.substrate.fixed_layers as usize;
-    if fixed_rows >= ny {
+    if nx == 0 || ny == 0 {
         return Err(invalid(
-            "substrate.fixed_layers",
+            "substrate.height_diameters",
             format!(
-                "{fixed_rows} fixed rows leave no free substrate: the substrate has {ny} rows; allowed [0, {}]",
-                ny - 1
+                "the substrate of {nx} × {ny} cells at {ppd} cells per diameter is empty: it needs at least one row and column"
             ),
         ));
     }
+    let fixed_rows = scene.substrate.fixed_layers as usize;
+    if fixed_rows > ny {
+        return Err(invalid(
+            "substrate.fixed_layers",
+            format!("{fixed_rows} fixed rows: the substrate has {ny} rows; allowed [0, {ny}] ({ny}: a rigid wall)"),
+        ));
+    }
     let substrate = geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, -(ny as f64) * dp), nx, ny, dp, fixed_rows);
-    let centre = Vec2::new(0.0, 0.5 * d + scene.particle.gap_spacings * dp);
-    let particle = geometry::disc(centre, d, ppd);
+    let gap = scene.particle.gap_spacings * dp;
+    let particle = match (scene.particle.shape, scene.particle.length_m) {
+        (raw::ParticleShape::Disc, None) => geometry::disc(Vec2::new(0.0, 0.5 * d + gap), d, ppd),
+        (raw::ParticleShape::Bar, Some(length)) => {
+            let rows = ((length / dp).round() as usize).max(1);
+            geometry::rectangle(Vec2::new(-0.5 * d, gap), ppd, rows, dp, 0)
+        }
+        (raw::ParticleShape::Disc, Some(_)) => {
+            return Err(invalid("particle.length_m", "is for bars only (particle.shape = \"bar\")".into()));
+        }
+        (raw::ParticleShape::Bar, None) => {
+            return Err(invalid("particle.length_m", "a bar needs its length (m)".into()));
+        }
+    };
     if scene.window.from_m_per_s >= scene.window.to_m_per_s {
         return Err(invalid(
             "window.to_m_per_s",

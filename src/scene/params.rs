@@ -27,8 +27,8 @@ pub static PARAMS: &[Param] = &[
         path: "particle.diameter_m",
         unit: "m",
         min: 1e-7,
-        max: 1e-3,
-        description: "particle diameter D",
+        max: 0.1,
+        description: "particle diameter D (a bar's width)",
         get: |s| Some(s.particle.diameter_m),
     },
     Param {
@@ -38,6 +38,14 @@ pub static PARAMS: &[Param] = &[
         max: 3000.0,
         description: "impact speed, towards the substrate",
         get: |s| Some(s.particle.velocity_m_per_s),
+    },
+    Param {
+        path: "particle.length_m",
+        unit: "m",
+        min: 1e-7,
+        max: 1.0,
+        description: "length of a bar-shaped particle along the impact direction",
+        get: |s| s.particle.length_m,
     },
     Param {
         path: "particle.gap_spacings",
@@ -66,7 +74,7 @@ pub static PARAMS: &[Param] = &[
     Param {
         path: "substrate.height_diameters",
         unit: "particle diameters",
-        min: 0.25,
+        min: 0.01,
         max: 100.0,
         description: "substrate height",
         get: |s| Some(s.substrate.height_diameters),
@@ -404,16 +412,6 @@ pub fn check_scene(path: &Path, scene: &Scene) -> Result<(), SceneError> {
         {
             return Err(range_error(path, p.path, v, p.unit, p.min, p.max, p.description));
         }
-    }
-    if scene.window.from_m_per_s >= scene.window.to_m_per_s {
-        return Err(SceneError::Invalid {
-            path: path.to_path_buf(),
-            field: "window.from_m_per_s".into(),
-            message: format!(
-                "{} m/s must lie below window.to_m_per_s ({} m/s)",
-                scene.window.from_m_per_s, scene.window.to_m_per_s
-            ),
-        });
     }
     for (name, ov) in &scene.materials {
         let mut values: Vec<(&str, Option<f64>)> =

@@ -56,6 +56,21 @@ pub struct Particle {
     pub gap_spacings: f64,
     /// Initial temperature (K); defaults to the material's reference temperature.
     pub initial_temperature_k: Option<f64>,
+    /// `disc` (the powder particle, default) or `bar`: a rectangle `diameter_m` wide and
+    /// `length_m` long, its end towards the substrate (a Taylor bar, for the peer comparison).
+    #[serde(default)]
+    pub shape: ParticleShape,
+    /// Length of a bar along the impact direction (m); bars only.
+    pub length_m: Option<f64>,
+}
+
+/// Shape of the impacting body.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ParticleShape {
+    #[default]
+    Disc,
+    Bar,
 }
 
 /// The substrate: a rectangle below the particle, its top surface at y = 0.

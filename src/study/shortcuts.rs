@@ -47,14 +47,15 @@ pub struct Row {
     pub within_tolerance: bool,
 }
 
-/// Tolerance of the rebound distance for the exact and extrapolating shortcuts: the early stop
-/// extrapolates at the separation speed while the free particle still rings (0.5 % measured at
-/// 900 m/s, 10 cells); 5 % stays far inside the gap between a rebound and a deposit.
-pub const EXACT_TOLERANCE: f64 = 0.05;
-/// Tolerance for dropping heat conduction: 10 % of the rebound distance.
-pub const CONDUCTION_TOLERANCE: f64 = 0.10;
+/// Bound on the relative change of the rebound distance, for every shortcut: 5 %, far inside
+/// the gap between a rebound and a deposit (the threshold is a quarter spacing; rebounds here
+/// lift several spacings). Measured at 10 cells, Case B, 450 and 900 m/s: free flight 2e-4,
+/// early stop 1.6e-2 (it extrapolates at the separation speed while the free particle still
+/// rings), dropped conduction 3e-3.
+pub const TOLERANCE: f64 = 0.05;
 
-fn row(shortcut: &'static str, with: &ImpactResult, without: &ImpactResult, tolerance: f64) -> Row {
+fn row(shortcut: &'static str, with: &ImpactResult, without: &ImpactResult) -> Row {
+    let tolerance = TOLERANCE;
     let scale = without.rebound_distance_m.max(without.rebound_threshold_m);
     let relative_change = (with.rebound_distance_m - without.rebound_distance_m).abs() / scale;
     Row {
@@ -89,11 +90,11 @@ pub fn measure(scene: &Scene, path: &Path, data_dir: &Path, speeds: &[f64]) -> R
         let reference = run(scene, &criteria, v)?;
         if criteria.skip_free_flight {
             let full = run(scene, &Criteria { skip_free_flight: false, ..criteria }, v)?;
-            rows.push(row("free_flight", &reference, &full, EXACT_TOLERANCE));
+            rows.push(row("free_flight", &reference, &full));
         }
         if criteria.early_stop {
             let full = run(scene, &Criteria { early_stop: false, ..criteria }, v)?;
-            rows.push(row("early_stop", &reference, &full, EXACT_TOLERANCE));
+            rows.push(row("early_stop", &reference, &full));
         }
         if conducts {
             let mut s = scene.clone();
@@ -101,7 +102,7 @@ pub fn measure(scene: &Scene, path: &Path, data_dir: &Path, speeds: &[f64]) -> R
                 t.conduction = false;
             }
             let without_pass = run(&s, &criteria, v)?;
-            rows.push(row("no_heat_conduction", &without_pass, &reference, CONDUCTION_TOLERANCE));
+            rows.push(row("no_heat_conduction", &without_pass, &reference));
         }
     }
     Ok(rows)

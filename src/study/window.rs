@@ -112,12 +112,18 @@ pub fn search<E: Send>(
     })
 }
 
-/// Signed margin of a judged run: the rebound distance over the threshold, minus one — positive
-/// when the run rebounded; capped at zero when it deposited (a splat held by bonds whose rim gap
-/// exceeds the threshold still lies on the deposit side).
+/// Signed margin of a judged run, continuous across the change of outcome: positive when it
+/// rebounded (the rebound distance over the threshold, minus one); when it deposited, that same
+/// expression capped at zero, minus the length held by bonds in units of four thresholds (one
+/// lattice spacing at the default threshold of a quarter spacing). A bond-held splat whose rim gap exceeds the threshold thus still lies on the
+/// deposit side, and its margin shrinks with the bonded length as the end of the window nears
+/// (a margin of exactly zero there would pin the interpolated end to a bisection point).
 pub fn margin(r: &ImpactResult) -> f64 {
     let m = r.rebound_distance_m / r.rebound_threshold_m - 1.0;
-    if r.outcome == Outcome::Deposited { m.min(0.0) } else { m }
+    match r.outcome {
+        Outcome::Rebounded => m,
+        Outcome::Deposited => m.min(0.0) - r.bonded_length_m / (4.0 * r.rebound_threshold_m),
+    }
 }
 
 /// Window ends as continuous functions of the model's parameters, for calibration.

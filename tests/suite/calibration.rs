@@ -3,6 +3,7 @@
 
 use super::common;
 use coldspray::calibrate::{self, Problem};
+use coldspray::report;
 use coldspray::scene::{self, materials};
 
 fn problem(text: &str, cache: &std::path::Path) -> Problem {
@@ -155,5 +156,46 @@ fn recovers_cohesive_strength_from_rebound_distances() {
         fit.best[0], fit.cost, fit.iterations, fit.stats, fit.intervals, fit.warnings
     );
     assert!((fit.best[0] - truth).abs() < 0.15 * truth, "recovered sigma0 = {:e}", fit.best[0]);
+    // The calibration page of this run, pinned (wall time and version fixed), and its files.
+    let run = report::calibration::CalibrationRun {
+        study: "cohesive recovery test".into(),
+        name: "recovery".into(),
+        description: "σ0 from synthetic rebound distances at 500 and 800 m/s, 8 cells".into(),
+        particles_per_diameter: 8,
+        wall_time_s: 0.0,
+        version: "test".into(),
+        result: fit,
+    };
+    insta::assert_snapshot!("calibration_page", report::calibration::calibration_page(&run));
+    report::calibration::write(&cache.join("report"), &run).unwrap();
+    for f in ["calibration.json", "iterations.csv", "README.md", "cost.png", "cost.svg", "traces.png", "traces.svg"] {
+        assert!(cache.join("report").join(f).is_file(), "{f} written");
+    }
+    let _ = std::fs::remove_dir_all(&cache);
+}
+
+/// The particle swarm (global search) on the Johnson–Cook problem at 8 cells, 4 particles, 3
+/// iterations, seed 7: the best point stays in the box, the best cost never rises from one
+/// iteration to the next, and a second run with the same seed retraces it from the cache
+/// (same best point, no simulation).
+#[test]
+fn particle_swarm_is_seeded_and_resumable() {
+    let text = std::fs::read_to_string(common::root("studies/calibrate-cu-jc.toml"))
+        .unwrap()
+        .replace("particles_per_diameter = 10", "particles_per_diameter = 8")
+        .replace(
+            "solver = \"nelder_mead\"\nmax_iterations = 25",
+            "solver = \"particle_swarm\"\nmax_iterations = 3\nswarm_size = 4\nseed = 7",
+        );
+    assert!(text.contains("particle_swarm"), "the study's solver line must be replaced");
+    let cache = std::env::temp_dir().join(format!("coldspray-cal-pso-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cache);
+    let fit = calibrate::run(problem(&text, &cache)).unwrap();
+    eprintln!("swarm: best {:?}, cost {:.3e}, {:?}, log {:?}", fit.best, fit.cost, fit.stats, fit.log);
+    assert!(fit.best[0] >= 30e6 && fit.best[0] <= 400e6, "{:?}", fit.best);
+    assert!(fit.log.windows(2).all(|w| w[1].cost <= w[0].cost), "best cost rose: {:?}", fit.log);
+    let again = calibrate::run(problem(&text, &cache)).unwrap();
+    assert_eq!(again.best, fit.best);
+    assert_eq!(again.stats.runs, 0, "{:?}", again.stats);
     let _ = std::fs::remove_dir_all(&cache);
 }

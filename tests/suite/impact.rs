@@ -1,11 +1,12 @@
 //! Impact observables on cases with known answers, and the shortcuts of an impact run (exact free
-//! flight, early stop on a decided rebound) leaving the outcome unchanged.
+//! flight, early stop on a decided rebound, conduction dropped) leaving the answer unchanged.
 
 use super::common;
+use coldspray::scene::{self, materials};
 use coldspray::sph::Simulation;
 use coldspray::sph::tensor::Vec2;
-use coldspray::study::impact::{self, Criteria, Outcome, Surface};
-use coldspray::study::observables;
+use coldspray::study::impact::{self, Criteria, Surface};
+use coldspray::study::{observables, shortcuts};
 
 /// Two touching blocks: the upper block's bottom row is the contact surface. Lifting the block
 /// rigidly by half a spacing makes the rebound distance exactly that.
@@ -43,46 +44,25 @@ fn shape_measures_of_the_undeformed_scene() {
     );
 }
 
-/// Free flight skipped exactly and early stop on a decided rebound: at two speeds of the Case B
-/// study (coarse, 10 cells across) the outcome is the same with both shortcuts on as with both
-/// off. The early stop extrapolates the rebound distance at the separation speed; it agrees with
-/// the full run to within 5 % (measured 0.5 % at 900 m/s; the free particle still rings), far
-/// inside what separates a rebound from a deposit here (the threshold is 0.25 spacings).
+/// Every shortcut of the Case B study (free flight coasted exactly, early stop on a decided
+/// rebound, heat conduction dropped) at two speeds, 10 cells across: each leaves the outcome
+/// unchanged and the rebound distance within `shortcuts::TOLERANCE` (5 %) of the run without it,
+/// and the first two save steps.
 #[test]
-fn shortcuts_leave_the_outcome_unchanged() {
-    let scene = |v: &str| common::plan("studies/al-steel-window.toml", &["resolution.particles_per_diameter=10", v]);
-    let on =
-        Criteria { observe_after_contact_s: 60e-9, threshold_spacings: 0.25, early_stop: true, skip_free_flight: true };
-    let off = Criteria { early_stop: false, skip_free_flight: false, ..on };
-    for speed in ["particle.velocity_m_per_s=450", "particle.velocity_m_per_s=900"] {
-        let fast = impact::run(scene(speed), &on).unwrap();
-        let full = impact::run(scene(speed), &off).unwrap();
-        eprintln!(
-            "{speed}: shortcut {:?} {:.3e} m in {} steps (early {}), full {:?} {:.3e} m in {} steps",
-            fast.outcome,
-            fast.rebound_distance_m,
-            fast.steps,
-            fast.stopped_early,
-            full.outcome,
-            full.rebound_distance_m,
-            full.steps
-        );
-        assert_eq!(fast.outcome, full.outcome, "{speed}");
-        if fast.outcome == Outcome::Rebounded {
-            let rel = (fast.rebound_distance_m - full.rebound_distance_m).abs() / full.rebound_distance_m;
-            assert!(rel < 0.05, "{speed}: rebound distance {} vs {}", fast.rebound_distance_m, full.rebound_distance_m);
+fn shortcuts_stay_within_their_tolerance() {
+    let path = common::root("studies/al-steel-window.toml");
+    let scene = scene::load(&path, &["resolution.particles_per_diameter=10".into()]).unwrap();
+    let rows = shortcuts::measure(&scene, &path, &materials::default_data_dir(), &[450.0, 900.0]).unwrap();
+    assert_eq!(rows.len(), 6, "three shortcuts at two speeds");
+    for r in &rows {
+        eprintln!("{r:?}");
+        assert!(r.within_tolerance, "{} at {} m/s: {r:?}", r.shortcut, r.speed_m_per_s);
+        if r.shortcut != "no_heat_conduction" {
+            assert!(r.steps_with < r.steps_without, "{} must save steps: {r:?}", r.shortcut);
         }
-        assert!(fast.steps < full.steps, "the shortcuts must save steps");
-        let dt = (fast.contact_time_s.unwrap() - full.contact_time_s.unwrap()).abs();
-        assert!(dt < 2.0 * full.observed_at_s / full.steps as f64, "contact time moved by {dt:e} s");
     }
 }
 
-/// Restitution on a case with a known answer: two identical elastic copper bars meeting end on
-/// exchange their velocities (1D elastic impact), so the striker's centre of mass comes to rest:
-/// restitution (its upward speed over the impact speed) near 0 and the target takes the
-/// momentum. Tolerance 0.1: lateral release and the viscosity at the contact make the exchange
-/// inexact in 2D.
 #[test]
 fn equal_elastic_bars_exchange_velocities() {
     let dp = 1e-6;

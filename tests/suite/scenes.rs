@@ -150,3 +150,22 @@ fn material_files_are_valid() {
         materials::load_file(&dir, &name).unwrap_or_else(|e| panic!("{e}"));
     }
 }
+
+/// A bar-shaped particle (the Taylor-bar scene of the peer comparison): D wide and `length_m`
+/// long on the lattice, so 21 × 67 particles for that scene; a length on a disc, or a bar without
+/// one, is refused naming `particle.length_m`.
+#[test]
+fn bar_particles_fill_their_rectangle() {
+    let plan = common::plan("studies/taylor-bar-pysph.toml", &[]);
+    assert_eq!(plan.bodies[0].lattice.positions.len(), 21 * 67);
+    let ys: Vec<f64> = plan.bodies[0].lattice.positions.iter().map(|p| p.y).collect();
+    let dp = plan.bodies[0].spacing_m;
+    let extent = ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min) + dp;
+    assert!((extent - 67.0 * 0.000384848).abs() < 1e-9, "bar length {extent} m");
+    assert!(plan.bodies[1].lattice.fixed.iter().all(|f| *f), "the wall is rigid: every row fixed");
+    let e = resolve_err(&case_a_text(), &["particle.length_m=1e-5"]).to_string();
+    assert!(e.contains("particle.length_m"), "{e}");
+    let bar = std::fs::read_to_string(common::root("studies/taylor-bar-pysph.toml")).unwrap();
+    let e = resolve_err(&bar.replace("length_m = 25.784816e-3\n", ""), &[]).to_string();
+    assert!(e.contains("particle.length_m"), "{e}");
+}
