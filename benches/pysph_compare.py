@@ -4,6 +4,10 @@ Arguments: WORK OUT_JSON WALL_PYSPH_1 WALL_PYSPH_2 WALL_COLDSPRAY_1 WALL_COLDSPR
 (wall times in seconds, measured by the shell script around each run).
 Final bar length: highest minus lowest particle of the bar plus one spacing (m), from the last
 PySPH output and from coldspray's summary (particle height ratio times the bar width).
+Throughput counts the bar's particles only in both codes (1407; the walls differ: PySPH one row
+of 80 boundary particles, coldspray 3 rows of fixed particles). The two codes take different
+steps to the same end time (PySPH: fixed 1 ns; coldspray: its CFL bound), so both the
+particle-steps/s ratio and the time-to-solution ratio are given.
 """
 import glob
 import json
@@ -29,7 +33,7 @@ def pysph_final(folder):
 def coldspray_final(folder):
     s = json.load(open(os.path.join(folder, "summary.json")))
     width = s["plan"]["bodies"][0]["spacing_m"] * 21
-    return s["particles"], s["steps"], s["end_time_s"], s["impact"]["particle_height_over_diameter"] * width
+    return s["plan"]["bodies"][0]["particles"], s["steps"], s["end_time_s"], s["impact"]["particle_height_over_diameter"] * width
 
 
 rows = []
@@ -40,7 +44,7 @@ for threads, folder, wall in [(1, "serial", walls[0]), (2, "omp2", walls[1])]:
                  "final_bar_length_m": length})
 for threads, folder, wall in [(1, "cs1", walls[2]), (2, "cs2", walls[3])]:
     n, steps, t, length = coldspray_final(os.path.join(work, folder))
-    rows.append({"code": "coldspray", "threads": threads, "particles_with_wall": n, "steps": steps,
+    rows.append({"code": "coldspray", "threads": threads, "bar_particles": n, "steps": steps,
                  "end_time_s": t, "wall_time_s": wall, "particle_steps_per_s": n * steps / wall,
                  "final_bar_length_m": length})
 result = {
@@ -51,6 +55,10 @@ result = {
     "particle_steps_per_s_ratio_coldspray_over_pysph": {
         str(t): rows[2 + k]["particle_steps_per_s"] / rows[k]["particle_steps_per_s"] for k, t in enumerate([1, 2])
     },
+    "time_to_solution_ratio_pysph_over_coldspray": {
+        str(t): rows[k]["wall_time_s"] / rows[2 + k]["wall_time_s"] for k, t in enumerate([1, 2])
+    },
+    "final_length_difference_over_initial": (rows[2]["final_bar_length_m"] - rows[0]["final_bar_length_m"]) / (67 * DX),
 }
 json.dump(result, open(out, "w"), indent=2)
 print(json.dumps(result, indent=2))

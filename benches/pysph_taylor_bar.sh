@@ -33,9 +33,11 @@ grep -q '^S = 1.8$' "$EXAMPLE" || { echo "the example no longer sets S = 1800.0:
 cargo build --release -q
 CS="$CARGO_TARGET_DIR/release/coldspray"
 
-# PySPH compiles its equations on the first run; a 1-step run builds that cache so that the timed
-# runs measure the time stepping only (plus start-up, which is included in both codes' wall time).
+# PySPH compiles its equations on the first run (serial and OpenMP builds apart); a 1-step run of
+# each builds that cache so that the timed runs measure the time stepping (plus start-up, which
+# is included in both codes' wall time).
 "$PY" "$EXAMPLE" --tf 1e-9 -d "$WORK/warm" --disable-output >/dev/null 2>&1 || true
+"$PY" "$EXAMPLE" --tf 1e-9 -d "$WORK/warm" --disable-output --openmp >/dev/null 2>&1 || true
 
 time_run() { local t0 t1; t0=$(date +%s.%N); "$@" > "$WORK/last.log" 2>&1; t1=$(date +%s.%N); echo "$t1 - $t0" | bc; }
 

@@ -1,38 +1,37 @@
-//! Criterion benchmark of one time step of Case A (studies/cu-steel-700.toml at its default
-//! resolution), taken after the particle has hit the substrate so that contact pairs are present.
-//! Two throughputs from the same step: particle-steps/s and pair interactions/s (same-body plus
-//! cross-body directed pairs, times the two stages of a step).
+//! Criterion benchmark of one time step of each study scene at its own resolution, taken 20 ns
+//! after first contact (free flight coasted exactly) so that the contact passes are live. The
+//! throughput is particles per step (criterion reports particle-steps/s); the pair visits
+//! per step are printed alongside. The Taylor-bar scene is left out: it is the peer comparison's
+//! (benches/pysph_taylor_bar.sh), not a study of this toolkit.
 
 use coldspray::scene::{self, materials};
-use coldspray::sph::Simulation;
+use coldspray::study::impact;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
 
-fn case_a() -> Simulation {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/cu-steel-700.toml");
-    let (_, plan) = scene::load_plan(&path, &[], &materials::default_data_dir()).expect("Case A resolves");
-    let mut sim = Simulation::new(plan);
-    // Run into contact (the gap of 10 spacings closes after ~18 ns).
-    while sim.time_s < 30e-9 {
-        sim.step().expect("Case A runs");
-    }
-    sim
-}
+const STUDIES: &[&str] = &[
+    "cu-steel-700",
+    "al-steel-window",
+    "al-steel-window-strong-adhesion",
+    "al-steel-window-calibrated",
+    "calibrate-cu-jc",
+    "calibrate-al-steel",
+];
 
 fn bench_step(c: &mut Criterion) {
-    let mut sim = case_a();
-    let particles = sim.particles.len() as u64;
-    let pairs = 2 * (sim.neighbours.same.len() + sim.neighbours.cross.len()) as u64;
-    eprintln!(
-        "Case A: {particles} particles, {pairs} pair interactions per step, {} threads",
-        rayon::current_num_threads()
-    );
-    let mut group = c.benchmark_group("case_a_step");
-    group.sample_size(20);
-    group.throughput(Throughput::Elements(particles));
-    group.bench_function("particle_steps", |b| b.iter(|| sim.step().expect("step")));
-    group.throughput(Throughput::Elements(pairs));
-    group.bench_function("pair_interactions", |b| b.iter(|| sim.step().expect("step")));
+    let mut group = c.benchmark_group("step");
+    group.sample_size(10);
+    for name in STUDIES {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("studies/{name}.toml"));
+        let (_, plan) = scene::load_plan(&path, &[], &materials::default_data_dir()).expect("the study resolves");
+        let (mut sim, _) = impact::run_past_contact(plan, 20e-9, true).expect("the study runs into contact");
+        let before = sim.counters.same_pair_visits + sim.counters.cross_pair_visits;
+        sim.step().expect("step");
+        let visits = sim.counters.same_pair_visits + sim.counters.cross_pair_visits - before;
+        eprintln!("{name}: {} particles, {visits} pair visits per step", sim.particles.len());
+        group.throughput(Throughput::Elements(sim.particles.len() as u64));
+        group.bench_function(*name, |b| b.iter(|| sim.step().expect("step")));
+    }
     group.finish();
 }
 

@@ -434,6 +434,11 @@ fn spinner(quiet: bool, what: &str) -> ProgressBar {
     bar
 }
 
+/// A line above the progress bar (or on stderr when the bar is hidden, e.g. not a terminal).
+fn say(bar: &ProgressBar, line: String) {
+    if bar.is_hidden() { eprintln!("{line}") } else { bar.println(line) }
+}
+
 fn report(bar: &ProgressBar, r: &ImpactResult) {
     let line = format!(
         "  {:7.1} m/s: {:?}, rebound distance {:.3e} m{}, {} steps, {:.1} s",
@@ -445,7 +450,7 @@ fn report(bar: &ProgressBar, r: &ImpactResult) {
         r.wall_time_s
     );
     // A hidden bar (no terminal) prints nothing, so the line goes to stderr directly.
-    if bar.is_hidden() { eprintln!("{line}") } else { bar.println(line) }
+    say(bar, line);
 }
 
 fn window(args: &SceneArgs, out: Option<PathBuf>, force: bool, quiet: bool) -> i32 {
@@ -754,10 +759,18 @@ fn bench(args: &BenchArgs, out: Option<PathBuf>, force: bool) -> i32 {
         }
     };
     for t in &main.timings {
-        bar.println(format!(
-            "{} thread(s): {} particles, {} list pairs, {:.0} live pair visits per step, {:.3e} particle-steps/s, {:.3e} pair visits/s",
-            t.threads, main.particles, main.list_pairs, main.live_pair_visits_per_step, t.particle_steps_per_s, t.pair_visits_per_s
-        ));
+        say(
+            &bar,
+            format!(
+                "{} thread(s): {} particles, {} list pairs, {:.0} pair visits per step, {:.3e} particle-steps/s, {:.3e} pair visits/s",
+                t.threads,
+                main.particles,
+                main.list_pairs,
+                main.pair_visits_per_step,
+                t.particle_steps_per_s,
+                t.pair_visits_per_s
+            ),
+        );
     }
     let mut scaling = Vec::new();
     for &n in &args.resolutions {
@@ -770,15 +783,18 @@ fn bench(args: &BenchArgs, out: Option<PathBuf>, force: bool) -> i32 {
             .and_then(|plan| bench::bench_plan(plan, args.after_contact_s, args.steps, &args.threads));
         match row {
             Ok(b) => {
-                bar.println(format!(
-                    "  {n} cells: {} particles, {}",
-                    b.particles,
-                    b.timings
-                        .iter()
-                        .map(|t| format!("{:.3e} s/step on {}", t.seconds_per_step, t.threads))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ));
+                say(
+                    &bar,
+                    format!(
+                        "  {n} cells: {} particles, {}",
+                        b.particles,
+                        b.timings
+                            .iter()
+                            .map(|t| format!("{:.3e} s/step on {}", t.seconds_per_step, t.threads))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                );
                 scaling.push(bench::ScalingRow { particles_per_diameter: n, bench: b });
             }
             Err(e) => {
@@ -859,7 +875,9 @@ fn converge(args: &SceneArgs, resolutions: &[u32], after: f64, out: Option<PathB
         return 2;
     }
     let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-converge", scene.name)));
-    if let Err(e) = output::prepare_dir(&out, force, &["converge.json"], &[]) {
+    if let Err(e) =
+        output::prepare_dir(&out, force, &["converge.json", "README.md", "converge.png", "converge.svg"], &[])
+    {
         eprintln!("error: {e}");
         return 1;
     }
@@ -883,7 +901,10 @@ fn converge(args: &SceneArgs, resolutions: &[u32], after: f64, out: Option<PathB
     for e in &c.estimates {
         eprintln!("{}: order {:?}, Richardson {:?} {}", e.observable, e.observed_order, e.richardson, e.note);
     }
-    if let Err(e) = output::write_json(&out.join("converge.json"), &c) {
+    let written = output::write_json(&out.join("converge.json"), &c)
+        .map_err(|e| e.to_string())
+        .and_then(|_| crate::report::write_converge(&out, &scene.name, &c).map_err(|e| e.to_string()));
+    if let Err(e) = written {
         eprintln!("error: {e}");
         return 1;
     }
@@ -912,12 +933,15 @@ fn converge_window(args: &SceneArgs, resolutions: &[u32], out: Option<PathBuf>, 
         overrides.push(format!("resolution.particles_per_diameter={n}"));
         match crate::report::run_window(&args.scene, &overrides, &args.data_dir()) {
             Ok((_, w, wall)) => {
-                bar.println(format!(
-                    "{n:>4} cells: v_cr {:?}, v_max {:?} m/s ({} runs, {wall:.0} s)",
-                    w.v_cr_m_per_s,
-                    w.v_max_m_per_s,
-                    w.evaluations.len()
-                ));
+                say(
+                    &bar,
+                    format!(
+                        "{n:>4} cells: v_cr {:?}, v_max {:?} m/s ({} runs, {wall:.0} s)",
+                        w.v_cr_m_per_s,
+                        w.v_max_m_per_s,
+                        w.evaluations.len()
+                    ),
+                );
                 levels.push(crate::report::WindowLevel::new(n, &w, wall));
             }
             Err(e) => {

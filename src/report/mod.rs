@@ -384,6 +384,62 @@ pub fn window_page(
     s
 }
 
+/// The convergence page (README.md) and the Pareto figure `converge.png`/`.svg`: the error of
+/// each observable against its Richardson estimate, against wall time, log–log (observables
+/// without an estimate are left out of the figure and say why in the table).
+pub fn write_converge(dir: &Path, name: &str, c: &crate::study::converge::Convergence) -> Result<(), ReportError> {
+    use crate::study::converge::OBSERVABLES;
+    let mut s = format!(
+        "# Run time against error: {name}\n\nObservables {:.0} ns after first contact; code {}.\n\n| cells across | particles | steps | wall (s) | {} |\n|---|---|---|---|{}\n",
+        c.after_contact_s * 1e9,
+        output::version(),
+        OBSERVABLES.join(" | "),
+        "---|".repeat(OBSERVABLES.len())
+    );
+    for l in &c.levels {
+        let values: Vec<String> = l.values.iter().map(|v| format!("{v:.4}")).collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.1} | {} |",
+            l.particles_per_diameter,
+            l.particles,
+            l.steps,
+            l.wall_time_s,
+            values.join(" | ")
+        );
+    }
+    let _ = writeln!(s, "\n| observable | observed order | Richardson estimate | note |\n|---|---|---|---|");
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.4}"));
+    for e in &c.estimates {
+        let _ = writeln!(s, "| {} | {} | {} | {} |", e.observable, opt(e.observed_order), opt(e.richardson), e.note);
+    }
+    let _ = writeln!(s, "\n![error against wall time](converge.png)");
+    std::fs::write(dir.join("README.md"), s).map_err(|e| ReportError::Other(e.to_string()))?;
+    let series: Vec<(String, Vec<(f64, f64)>)> = c
+        .estimates
+        .iter()
+        .filter(|e| e.richardson.is_some())
+        .map(|e| {
+            let pts = c
+                .levels
+                .iter()
+                .zip(&e.errors)
+                .filter_map(|(l, err)| err.filter(|x| *x > 0.0).map(|x| (l.wall_time_s.log10(), x.log10())))
+                .collect();
+            (e.observable.to_string(), pts)
+        })
+        .collect();
+    let series: Vec<(&str, Vec<(f64, f64)>)> = series.iter().map(|(n, p)| (n.as_str(), p.clone())).collect();
+    let (title, x, y) = ("Error against run time", "log10 wall time (s)", "log10 |value − Richardson estimate|");
+    figures::both(
+        &dir.join("converge"),
+        (900, 600),
+        |r| figures::lines(r, title, x, y, &series),
+        |r| figures::lines(r, title, x, y, &series),
+    )
+    .map_err(|e| ReportError::Other(format!("figure: {e}")))
+}
+
 /// One resolution of a window convergence study.
 #[derive(Clone, Debug, Serialize)]
 pub struct WindowLevel {
@@ -466,7 +522,7 @@ pub fn write_scaling(
         col("particles_per_diameter", &|r| r.particles_per_diameter as f64),
         col("particles", &|r| r.bench.particles as f64),
         col("list_pairs", &|r| r.bench.list_pairs as f64),
-        col("live_pair_visits_per_step", &|r| r.bench.live_pair_visits_per_step),
+        col("pair_visits_per_step", &|r| r.bench.pair_visits_per_step),
     ];
     for (k, t) in threads.iter().enumerate() {
         cols.push(col(&format!("seconds_per_step_{t}_threads"), &|r| r.bench.timings[k].seconds_per_step));

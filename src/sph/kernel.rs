@@ -60,13 +60,6 @@ impl CubicSpline {
         }
     }
 
-    /// Whether `r_ij` lies strictly inside the support, by the same test as [`Self::w`]: exactly
-    /// the pairs with a nonzero W.
-    #[inline]
-    pub fn in_support(&self, r_ij: &Vec2) -> bool {
-        r_ij.norm() * self.inv_h < 2.0
-    }
-
     /// W and ∇_i W_ij for the separation `r_ij = x_i − x_j` (1/m², 1/m³).
     #[inline]
     pub fn w_and_grad(&self, r_ij: &Vec2) -> (f64, Vec2) {

@@ -152,57 +152,30 @@ impl Neighbours {
     }
 }
 
-/// Kernel values of the live pairs of a pair list at the current positions. The neighbour list
-/// carries a Verlet skin (pairs out to 2.4h, so that it survives several steps); its pairs
-/// beyond the 2h support have W = 0 and ∇W = 0 and contribute exactly nothing, so each stage
-/// keeps only the pairs inside the support (`live`, same order) and every pair loop runs over
-/// those: about 30 % fewer pairs (the ring 2h–2.4h holds (2.4² − 2²)/2.4² of the skin area).
-/// Dropping terms that are exactly zero leaves every sum bit-identical. `w[k]` and `grad_w[k]` =
-/// ∇_i W_ij belong to the k-th live pair (i, j). The buffers are reused: no allocation once
-/// their capacity has grown.
+/// Kernel values of a pair list at the current positions: `w[k]` and `grad_w[k]` = ∇_i W_ij for
+/// the k-th pair (i, j) of the list.
 #[derive(Clone, Debug, Default)]
 pub struct PairKernel {
-    pub live: PairList,
     pub w: Vec<f64>,
     pub grad_w: Vec<Vec2>,
 }
 
 impl PairKernel {
-    /// Select the live pairs of `list` at positions `x` and evaluate the kernel on them.
+    /// Evaluate the kernel on every pair of `list` at positions `x`.
     pub fn compute(&mut self, list: &PairList, x: &[Vec2], kernel: &super::kernel::CubicSpline) {
         let n = list.offsets.len() - 1;
-        let offsets = &mut self.live.offsets;
-        offsets.resize(n + 1, 0);
-        offsets[0] = 0;
-        offsets[1..].par_chunks_mut(CHUNK).enumerate().for_each(|(c, counts)| {
-            for (k, count) in counts.iter_mut().enumerate() {
-                let i = c * CHUNK + k;
-                *count = list.range(i).filter(|&p| kernel.in_support(&(x[i] - x[list.j[p] as usize]))).count();
-            }
-        });
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let total = offsets[n];
-        self.live.j.resize(total, 0);
-        self.w.resize(total, 0.0);
-        self.grad_w.resize(total, Vec2::zeros());
-        let offsets = &self.live.offsets;
-        let j_chunks = split_by_rows(&mut self.live.j, offsets, n);
-        let w_chunks = split_by_rows(&mut self.w, offsets, n);
-        let g_chunks = split_by_rows(&mut self.grad_w, offsets, n);
-        j_chunks.into_par_iter().zip(w_chunks).zip(g_chunks).for_each(|(((rows, lj), (_, w)), (_, g))| {
-            let mut k = 0;
+        self.w.resize(list.len(), 0.0);
+        self.grad_w.resize(list.len(), Vec2::zeros());
+        let w_chunks = split_by_rows(&mut self.w, &list.offsets, n);
+        let g_chunks = split_by_rows(&mut self.grad_w, &list.offsets, n);
+        w_chunks.into_par_iter().zip(g_chunks).for_each(|((rows, w), (_, g))| {
+            let base = list.offsets[rows.start];
             for i in rows {
-                for &j in &list.j[list.range(i)] {
-                    let d = x[i] - x[j as usize];
-                    if kernel.in_support(&d) {
-                        let (wk, gk) = kernel.w_and_grad(&d);
-                        lj[k] = j;
-                        w[k] = wk;
-                        g[k] = gk;
-                        k += 1;
-                    }
+                for k in list.range(i) {
+                    let j = list.j[k] as usize;
+                    let (wk, gk) = kernel.w_and_grad(&(x[i] - x[j]));
+                    w[k - base] = wk;
+                    g[k - base] = gk;
                 }
             }
         });

@@ -159,15 +159,7 @@ pub fn evaluate(
     update_pressure(particles, state);
     counters.count("equation_of_state");
 
-    velocity_gradient::compute(
-        &ws.same_kernel.live,
-        &ws.same_kernel,
-        &state.x,
-        &state.v,
-        &particles.m,
-        &state.rho,
-        &mut ws.l,
-    );
+    velocity_gradient::compute(&nbrs.same, &ws.same_kernel, &state.x, &state.v, &particles.m, &state.rho, &mut ws.l);
     counters.count("velocity_gradient");
     continuity::compute(&state.rho, &ws.l, &mut rates.drho_dt);
     counters.count("continuity");
@@ -205,8 +197,8 @@ pub fn evaluate(
             av_heating: &mut rates.av_heating[range.clone()],
         };
         let first = range.start;
+        let same = &nbrs.same;
         let kern = &ws.same_kernel;
-        let same = &kern.live;
         let tensile = plan.artificial_stress.zip(ws.r.as_deref()).map(|(art, r)| artificial_stress::Monaghan {
             r,
             inv_w_dp: 1.0 / kernel.w(b.spacing_m),
@@ -232,14 +224,14 @@ pub fn evaluate(
         }
     }
     counters.count("momentum_energy");
-    counters.same_pair_visits += ws.same_kernel.live.len() as u64;
+    counters.same_pair_visits += nbrs.same.len() as u64;
 
     if let Some(contact_plan) = plan.contact {
         let cf = contact::Fields { x: &state.x, v: &state.v, m: &particles.m, rho: &state.rho, p, c: &particles.c };
         let (dv, de, heat, sp) = (&mut rates.dv_dt, &mut rates.de_dt, &mut rates.av_heating, &mut rates.spring_power);
         match plan.artificial_viscosity.filter(|_| contact_plan.viscosity) {
             Some(av) => contact::accumulate(
-                &ws.cross_kernel.live,
+                &nbrs.cross,
                 &ws.cross_kernel,
                 &cf,
                 &artificial_viscosity::Monaghan::new(&av, h),
@@ -248,19 +240,12 @@ pub fn evaluate(
                 heat,
                 sp,
             ),
-            None => contact::accumulate(
-                &ws.cross_kernel.live,
-                &ws.cross_kernel,
-                &cf,
-                &artificial_viscosity::Off,
-                dv,
-                de,
-                heat,
-                sp,
-            ),
+            None => {
+                contact::accumulate(&nbrs.cross, &ws.cross_kernel, &cf, &artificial_viscosity::Off, dv, de, heat, sp)
+            }
         }
         counters.count("contact");
-        counters.cross_pair_visits += ws.cross_kernel.live.len() as u64;
+        counters.cross_pair_visits += nbrs.cross.len() as u64;
         if let (Some(zone), Some(bonds)) = (contact_plan.cohesive_zone, bonds) {
             let bf = cohesive_zone::Fields { x: &state.x, v: &state.v, m: &particles.m, rho: &state.rho };
             rates.bond_power = bonds.accumulate(&zone, &bf, secant, &mut rates.dv_dt, &particles.fixed);
@@ -272,20 +257,10 @@ pub fn evaluate(
         (ws.conductivity.as_ref(), rates.dtemp_dt.as_mut(), state.temperature.as_ref())
     {
         dt.fill(0.0);
-        heat_conduction::accumulate(
-            &ws.same_kernel.live,
-            &ws.same_kernel,
-            &state.x,
-            &particles.m,
-            &state.rho,
-            temp,
-            cond,
-            h,
-            dt,
-        );
+        heat_conduction::accumulate(&nbrs.same, &ws.same_kernel, &state.x, &particles.m, &state.rho, temp, cond, h, dt);
         if plan.contact.is_some() {
             heat_conduction::accumulate(
-                &ws.cross_kernel.live,
+                &nbrs.cross,
                 &ws.cross_kernel,
                 &state.x,
                 &particles.m,

@@ -2,9 +2,9 @@
 //!
 //! A scene is run to a stated time after first contact (so that the contact passes and the
 //! plastic flow are live), then the same state is stepped `steps` times on a pool of each thread
-//! count. Reported: particles, pairs in the neighbour list (with the Verlet skin), live pair
-//! visits per step (pairs inside the support, both stages of the midpoint step, from the pass
-//! counters), seconds per step, particle-steps/s and pair visits/s. Performance is measured,
+//! count. Reported: particles, pairs in the neighbour list (with the Verlet skin), pair visits
+//! per step (both stages of the midpoint step, from the pass counters), seconds per step,
+//! particle-steps/s and pair visits/s. Performance is measured,
 //! never asserted: the numbers go to `reports/bench/`.
 //!
 //! Scaling: the same at a ladder of resolutions; the exponent of time per step against
@@ -32,8 +32,8 @@ pub struct Bench {
     pub particles: usize,
     /// Directed pairs of the same-body and cross-body neighbour lists (skin included).
     pub list_pairs: usize,
-    /// Directed pairs inside the support visited per step (two stages).
-    pub live_pair_visits_per_step: f64,
+    /// Directed pairs visited per step by the pair loops (two stages).
+    pub pair_visits_per_step: f64,
     pub timings: Vec<Timing>,
 }
 
@@ -76,7 +76,7 @@ pub fn bench_plan(plan: Plan, after_contact_s: f64, steps: u64, threads: &[usize
     Ok(Bench {
         particles: start.particles.len(),
         list_pairs: start.neighbours.same.len() + start.neighbours.cross.len(),
-        live_pair_visits_per_step: visits,
+        pair_visits_per_step: visits,
         timings,
     })
 }

@@ -43,37 +43,3 @@ fn pairs_at_exactly_the_support_radius_are_included() {
         fast.same.range(i).filter(|&k| ((x[i] - x[fast.same.j[k] as usize]).norm() - 1.0).abs() == 0.0).count();
     assert_eq!(at_radius, 4);
 }
-
-/// The live pairs of a stage: exactly the pairs of the (skinned) list inside the 2h support, in
-/// list order, with the kernel values of the full evaluation; every dropped pair has W = 0 and
-/// ∇W = 0, so the pair sums lose only exact zeros.
-#[test]
-fn live_pairs_are_the_pairs_inside_the_support() {
-    use coldspray::sph::kernel::CubicSpline;
-    use coldspray::sph::neighbours::PairKernel;
-    let mut s = 7;
-    let x: Vec<Vec2> = (0..2000).map(|_| Vec2::new(lcg(&mut s) * 40.0, lcg(&mut s) * 25.0)).collect();
-    let body = vec![0u32; x.len()];
-    let kernel = CubicSpline::new(0.65);
-    let list = Neighbours::build(&x, &body, 1.2 * kernel.support()).same;
-    let mut pk = PairKernel::default();
-    pk.compute(&list, &x, &kernel);
-    let (mut kept, mut dropped) = (0, 0);
-    for i in 0..x.len() {
-        let mut live = pk.live.range(i);
-        for &j in &list.j[list.range(i)] {
-            let d = x[i] - x[j as usize];
-            let (w, g) = kernel.w_and_grad(&d);
-            if d.norm() < kernel.support() {
-                let k = live.next().expect("a live pair for every pair inside the support");
-                assert_eq!((pk.live.j[k], pk.w[k], pk.grad_w[k]), (j, w, g));
-                kept += 1;
-            } else {
-                assert_eq!((w, g), (0.0, Vec2::zeros()), "pair ({i}, {j}) outside the support");
-                dropped += 1;
-            }
-        }
-        assert!(live.next().is_none(), "particle {i} has extra live pairs");
-    }
-    assert!(kept > 10_000 && dropped > 3_000, "kept {kept}, dropped {dropped}: the skin must be exercised");
-}

@@ -43,3 +43,9 @@ fn seed_window_has_not_moved() {
 fn strong_adhesion_window_has_not_moved() {
     check("al-steel-window-strong-adhesion");
 }
+
+/// The window at the calibrated cohesive zone (studies/al-steel-window-calibrated.toml).
+#[test]
+fn calibrated_window_has_not_moved() {
+    check("al-steel-window-calibrated");
+}
