@@ -155,8 +155,12 @@ pub enum Command {
         #[command(flatten)]
         output: OutArgs,
     },
-    /// Regenerate the validation reports (Case A shapes, Case B windows) into --out.
+    /// Regenerate the validation reports into --out: the Case A page, the Case B window page
+    /// (three window studies) and the calibration pages (cached simulations are replayed).
     Report {
+        /// Only these parts (comma-separated): case-a, windows, calibrations (default: all).
+        #[arg(long, value_delimiter = ',', value_enum)]
+        only: Vec<crate::report::Part>,
         /// Output folder.
         #[arg(long, value_name = "DIR", default_value = "reports")]
         out: PathBuf,
@@ -268,10 +272,10 @@ pub fn main() -> i32 {
             trends(&scene, &speeds, &diameters, after_contact_s, out, force)
         }
         Command::Compare { scene, profile, output: OutArgs { out, force } } => compare(&scene, &profile, out, force),
-        Command::Report { out, set, data_dir } => {
+        Command::Report { only, out, set, data_dir } => {
             let dir = data_dir.unwrap_or_else(materials::default_data_dir);
-            let bar = spinner(false, "regenerating reports (Case A run, two window searches)");
-            let result = crate::report::generate(&out, &dir, &set);
+            let bar = spinner(false, "regenerating reports (Case A run, window searches, calibrations)");
+            let result = crate::report::generate(&out, &dir, &set, &only);
             bar.finish_and_clear();
             match result {
                 Ok(written) => {
@@ -1073,7 +1077,7 @@ fn shortcuts(args: &SceneArgs, speeds: &[f64], window: Option<&Path>, out: Optio
             r.outcome_with,
             r.outcome_without,
             r.relative_change,
-            r.tolerance,
+            r.tolerance.map_or("none: outcome only".to_string(), |t| t.to_string()),
             if r.within_tolerance { "" } else { "  OUTSIDE THE TOLERANCE" }
         );
     }

@@ -10,6 +10,8 @@
 //! - shape targets (flattening ratio, height ratio, crater depth / D a stated time after
 //!   contact): r = (simulated − target)/target;
 //! - rebound distance at a speed: r = (simulated − target)/max(target, threshold);
+//! - a profile (`study::profile`) at a speed: r = mean distance of its points from the simulated
+//!   boundary over the boundary offset (half a lattice spacing), continuous as the shape is;
 //! - window ends (v_cr, v_max; a value, or a window of `reference-data/published_windows.csv`):
 //!   r = (v − target)/target with the ends interpolated inside their final bisection bracket
 //!   ([`crate::study::window::SmoothEnds`]), not the bracket midpoints, which move in steps.
@@ -32,6 +34,7 @@ use crate::scene::{self, Scene, params};
 use crate::sph::SimulationError;
 use crate::study::impact::{self, Criteria, ImpactResult};
 use crate::study::observables;
+use crate::study::profile;
 use crate::study::reference;
 use crate::study::window::{self, SmoothEnds};
 use argmin::core::observers::{Observe, ObserverMode};
@@ -86,16 +89,18 @@ pub enum Observable {
     ReboundDistanceM,
     VCrMPerS,
     VMaxMPerS,
+    ProfileMeanDistanceOverD,
 }
 
 impl Observable {
-    const NAMES: [(&'static str, Observable); 6] = [
+    const NAMES: [(&'static str, Observable); 7] = [
         ("flattening_ratio", Observable::FlatteningRatio),
         ("height_ratio", Observable::HeightRatio),
         ("crater_depth_over_d", Observable::CraterDepthOverD),
         ("rebound_distance_m", Observable::ReboundDistanceM),
         ("v_cr_m_per_s", Observable::VCrMPerS),
         ("v_max_m_per_s", Observable::VMaxMPerS),
+        ("profile_mean_distance_over_d", Observable::ProfileMeanDistanceOverD),
     ];
     fn is_shape(self) -> bool {
         matches!(self, Observable::FlatteningRatio | Observable::HeightRatio | Observable::CraterDepthOverD)
@@ -113,10 +118,12 @@ pub struct Target {
     pub speed_m_per_s: Option<f64>,
     /// Time after contact of shape targets (s).
     pub after_contact_s: Option<f64>,
-    /// Target value in the observable's unit.
+    /// Target value in the observable's unit (0 for a profile: coincidence).
     pub value: f64,
     pub weight: f64,
     pub source: String,
+    /// The profile of a profile target, loaded and validated.
+    pub profile: Option<profile::Profile>,
 }
 
 /// The solver, as the study chose it.
@@ -245,8 +252,20 @@ pub fn targets(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Vec<Target
         let Some(&(_, observable)) = Observable::NAMES.iter().find(|(n, _)| *n == t.observable) else {
             return Err(bad(format!(".observable`: '{}'; allowed {names}", t.observable)));
         };
+        let profile = match (&t.profile, observable) {
+            (Some(file), Observable::ProfileMeanDistanceOverD) => {
+                let dir = path.parent().unwrap_or(Path::new("."));
+                Some(profile::load(&dir.join(file))?)
+            }
+            (None, Observable::ProfileMeanDistanceOverD) => {
+                return Err(bad(".profile`: a profile target needs its profile file".into()));
+            }
+            (Some(_), _) => return Err(bad(".profile`: only profile targets take a profile file".into())),
+            (None, _) => None,
+        };
         let value = match (&t.value, &t.reference) {
-            (Some(v), None) => *v,
+            (None, None) if profile.is_some() => 0.0,
+            (Some(v), None) if profile.is_none() => *v,
             (None, Some(source)) if observable.is_window_end() => {
                 let windows = reference::published_windows(data_dir)?;
                 let allowed: Vec<&str> = windows.iter().map(|w| w.source.as_str()).collect();
@@ -257,6 +276,7 @@ pub fn targets(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Vec<Target
                 if observable == Observable::VCrMPerS { w.v_cr_m_per_s } else { w.v_max_m_per_s }
             }
             (None, Some(_)) => return Err(bad("`: `reference` is offered for window ends only".into())),
+            _ if profile.is_some() => return Err(bad("`: a profile target takes no `value` or `reference`".into())),
             _ => return Err(bad("`: give exactly one of `value` and `reference`".into())),
         };
         let speed = t.speed_m_per_s;
@@ -269,7 +289,7 @@ pub fn targets(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Vec<Target
                 "`: shape targets need speed_m_per_s > 0 and after_contact_s > 0; rebound targets need speed_m_per_s > 0 only; window ends take neither".into(),
             ));
         }
-        if !(value > 0.0 && t.weight >= 0.0) {
+        if !((value > 0.0 || profile.is_some()) && t.weight >= 0.0) {
             return Err(bad("`: the value must be > 0 and the weight ≥ 0".into()));
         }
         out.push(Target {
@@ -279,6 +299,7 @@ pub fn targets(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Vec<Target
             value,
             weight: t.weight,
             source: t.source.clone(),
+            profile,
         });
     }
     Ok(out)
@@ -412,6 +433,29 @@ impl Problem {
         })
     }
 
+    /// Mean distance (in D) from the profile's points to the simulated boundary, in units of the
+    /// boundary offset (half a lattice spacing), and that offset.
+    fn profile_distance(
+        &self,
+        scene: &Scene,
+        speed: f64,
+        p: &profile::Profile,
+    ) -> Result<(f64, f64), CalibrationError> {
+        let plan = self.plan_at_speed(scene, speed)?;
+        let key = format!(
+            "profile|{}|{}",
+            serde_json::to_string(&plan).expect("plan serialises"),
+            serde_json::to_string(p).expect("profile serialises")
+        );
+        self.cached(&key, || {
+            let body = &plan.bodies[observables::PARTICLE];
+            let d = body.lattice_extent_x() + body.spacing_m;
+            let (sim, _) = impact::run_past_contact(plan.clone(), p.time_s, true)?;
+            let c = profile::compare(&sim, p, d);
+            Ok((c.mean_distance_over_d, c.boundary_offset_over_d))
+        })
+    }
+
     fn judged(&self, scene: &Scene, speed: f64) -> Result<ImpactResult, CalibrationError> {
         let plan = self.plan_at_speed(scene, speed)?;
         let criteria = Criteria::from_scene(scene);
@@ -453,6 +497,10 @@ impl Problem {
                 Observable::ReboundDistanceM => {
                     let r = self.judged(&scene, speed)?;
                     (r.rebound_distance_m, t.value.max(r.rebound_threshold_m))
+                }
+                Observable::ProfileMeanDistanceOverD => {
+                    let p = t.profile.as_ref().expect("checked when the targets were read");
+                    self.profile_distance(&scene, speed, p)?
                 }
                 Observable::VCrMPerS => (ends.expect("searched").v_cr_m_per_s, t.value),
                 Observable::VMaxMPerS => (ends.expect("searched").v_max_m_per_s, t.value),

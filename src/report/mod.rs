@@ -321,8 +321,8 @@ pub fn window_page(
         let _ = writeln!(
             s,
             "| {name} | {} | {} | {} | {} | {} | {} |",
-            cz.map_or("—".into(), |c| format!("{:.0e}", c.sigma0_pa)),
-            cz.map_or("—".into(), |c| format!("{:.0e}", c.delta_c_m)),
+            cz.map_or("—".into(), |c| format!("{:.3e}", c.sigma0_pa)),
+            cz.map_or("—".into(), |c| format!("{:.3e}", c.delta_c_m)),
             scene.resolution.particles_per_diameter,
             show(w.v_cr_m_per_s, w.tolerance_m_per_s, w, true),
             show(w.v_max_m_per_s, w.tolerance_m_per_s, w, false),
@@ -355,7 +355,8 @@ pub fn window_page(
     for (name, scene, w) in studies {
         let _ = writeln!(
             s,
-            "## {name}\n\nDeposition criterion: rebound distance {:.0} ns after first contact above {:.2} lattice spacings with no bond left = rebounded (see `study::impact`).\n",
+            "## {name}\n\n{}\n\nDeposition criterion: rebound distance {:.0} ns after first contact above {:.2} lattice spacings with no bond left = rebounded (see `study::impact`).\n",
+            scene.description,
             scene.deposition.observe_after_contact_s * 1e9,
             scene.deposition.rebound_threshold_spacings
         );
@@ -577,13 +578,13 @@ pub fn write_shortcuts(
         f("rebound_with_um", |r| r.rebound_with_m * 1e6),
         f("rebound_without_um", |r| r.rebound_without_m * 1e6),
         f("relative_change", |r| r.relative_change),
-        f("tolerance", |r| r.tolerance),
+        f("tolerance", |r| r.tolerance.unwrap_or(f64::NAN)),
         text("within_tolerance", |r| if r.within_tolerance { "yes" } else { "NO" }.to_string()),
     ])
     .map_err(other)?;
     crate::study::table::write_csv(&mut df, &dir.join("shortcuts.csv"), 6).map_err(other)?;
     let mut page = format!(
-        "# Shortcuts: time saved and change in the answer ({})\n\n{} particles across the diameter; code {}. Each row: the scene as written against one run without that shortcut (see `src/study/shortcuts.rs`). Relative change = |rebound distance with − without| / max(without, threshold).\n\n",
+        "# Shortcuts: time saved and change in the answer ({})\n\n{} particles across the diameter; code {}. Each row: the scene as written against one run without that shortcut (see `src/study/shortcuts.rs`). Relative change = |rebound distance with − without| / max(without, threshold). The early stop's answer is the outcome alone (decided exactly when it stops; its rebound distance is an extrapolation, error measured, no tolerance: \"—\").\n\n",
         scene.name,
         scene.resolution.particles_per_diameter,
         output::version()
@@ -603,15 +604,45 @@ pub fn write_shortcuts(
     std::fs::write(dir.join("README.md"), page).map_err(|e| ReportError::Other(e.to_string()))
 }
 
-/// Regenerate every report into `out`.
-pub fn generate(out: &Path, data_dir: &Path, overrides: &[String]) -> Result<Vec<PathBuf>, ReportError> {
+/// A part of the reports, for `report --only`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Part {
+    CaseA,
+    Windows,
+    Calibrations,
+}
+
+/// Regenerate the reports into `out`: the parts in `only`, or all when it is empty.
+pub fn generate(out: &Path, data_dir: &Path, overrides: &[String], only: &[Part]) -> Result<Vec<PathBuf>, ReportError> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let wanted = |p: Part| only.is_empty() || only.contains(&p);
+    let mut written = Vec::new();
+    if wanted(Part::CaseA) {
+        let (_, plan) = scene::load_plan(&root.join("studies/cu-steel-700.toml"), overrides, data_dir)?;
+        let case_a = run_case_a(plan, 25e-9)?;
+        let dir = out.join("cu-steel-700");
+        write_case_a(&dir, &case_a)?;
+        written.push(dir);
+    }
+    if wanted(Part::Windows) {
+        written.extend(generate_windows(out, data_dir, overrides)?);
+    }
+    if wanted(Part::Calibrations) {
+        // Each calibration keeps its simulation cache in <out>/<name>/cache (out of git): a
+        // rerun on the same machine replays it.
+        for name in ["calibrate-cu-jc", "calibrate-al-steel"] {
+            let dir = out.join(name);
+            calibration::run_study(&root.join(format!("studies/{name}.toml")), overrides, data_dir, &dir)?;
+            written.push(dir);
+        }
+    }
+    Ok(written)
+}
+
+/// The window studies, their window.json and evaluations.csv, and the window page.
+fn generate_windows(out: &Path, data_dir: &Path, overrides: &[String]) -> Result<Vec<PathBuf>, ReportError> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut written = Vec::new();
-    let (_, plan) = scene::load_plan(&root.join("studies/cu-steel-700.toml"), overrides, data_dir)?;
-    let case_a = run_case_a(plan, 25e-9)?;
-    let dir = out.join("cu-steel-700");
-    write_case_a(&dir, &case_a)?;
-    written.push(dir);
 
     let start = Instant::now();
     let mut studies = Vec::new();
@@ -667,13 +698,5 @@ pub fn generate(out: &Path, data_dir: &Path, overrides: &[String]) -> Result<Vec
         &format!("{:.0} s", start.elapsed().as_secs_f64()),
     );
     std::fs::write(dir.join("README.md"), page).map_err(|e| ReportError::Other(e.to_string()))?;
-
-    // Calibrations, each with its simulation cache in <out>/<name>/cache (kept out of git): a
-    // rerun on the same machine replays them from the cache.
-    for name in ["calibrate-cu-jc", "calibrate-al-steel"] {
-        let dir = out.join(name);
-        calibration::run_study(&root.join(format!("studies/{name}.toml")), overrides, data_dir, &dir)?;
-        written.push(dir);
-    }
     Ok(written)
 }

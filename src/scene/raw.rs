@@ -304,7 +304,10 @@ pub struct CalibrationParameter {
 ///   of an impact at `speed_m_per_s`, `after_contact_s` after contact;
 /// - `rebound_distance_m` of an impact at `speed_m_per_s`, judged as the `[deposition]` section
 ///   says;
-/// - a window end (`v_cr_m_per_s`, `v_max_m_per_s`) searched as the `[window]` section says.
+/// - a window end (`v_cr_m_per_s`, `v_max_m_per_s`) searched as the `[window]` section says;
+/// - `profile_mean_distance_over_d`: the mean distance from the points of a profile file
+///   (`profile`, see `study::profile`) to the simulated boundary, at `speed_m_per_s`, the
+///   profile's time after contact; its target is coincidence (no `value`).
 ///
 /// The value is given (`value`) or read from `reference-data/published_windows.csv`
 /// (`reference` = a `source` of that file, window ends only).
@@ -322,6 +325,8 @@ pub struct CalibrationTarget {
     pub weight: f64,
     /// Time after first contact at which a shape measure is taken (s); shape targets only.
     pub after_contact_s: Option<f64>,
+    /// Profile file (TOML, relative to the study file's folder); profile targets only.
+    pub profile: Option<String>,
     /// Where the target value comes from (a citation, or "synthetic").
     pub source: String,
 }

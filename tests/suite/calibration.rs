@@ -199,3 +199,57 @@ fn particle_swarm_is_seeded_and_resumable() {
     assert_eq!(again.stats.runs, 0, "{:?}", again.stats);
     let _ = std::fs::remove_dir_all(&cache);
 }
+
+/// A profile target: a SYNTHETIC profile made of the solver's own particle boundary (Cu at
+/// 700 m/s, A = 90 MPa, 8 cells, 40 ns after contact) is matched exactly at A = 90 MPa
+/// (residual 0) and missed at A = 200 MPa (the harder particle flattens less); a profile target
+/// without its file is refused naming the field.
+#[test]
+fn profile_target_is_zero_on_its_own_boundary() {
+    use coldspray::study::{impact, observables, profile};
+    let dir = std::env::temp_dir().join(format!("coldspray-cal-profile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = common::plan(
+        "studies/calibrate-cu-jc.toml",
+        &["resolution.particles_per_diameter=8", "particle.velocity_m_per_s=700"],
+    );
+    let body = &plan.bodies[observables::PARTICLE];
+    let d = body.lattice_extent_x() + body.spacing_m;
+    let (sim, _) = impact::run_past_contact(plan, 40e-9, true).unwrap();
+    let points: Vec<String> =
+        profile::boundary(&sim, observables::PARTICLE, d).iter().map(|q| format!("[{:e}, {:e}]", q.x, q.y)).collect();
+    let file = dir.join("profile.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "source = \"synthetic\"\ncitation = \"none: this solver\"\nfigure = \"none\"\ntime_s = 40e-9\nbody = \"particle\"\nobtained = \"synthetic\"\ndiameter_m = 25e-6\npoints = [{}]\n",
+            points.join(", ")
+        ),
+    )
+    .unwrap();
+    let base = std::fs::read_to_string(common::root("studies/calibrate-cu-jc.toml"))
+        .unwrap()
+        .replace("particles_per_diameter = 10", "particles_per_diameter = 8");
+    let head = &base[..base.find("[[calibration.targets]]").unwrap()];
+    let target = |profile: &str| {
+        format!(
+            "{head}[[calibration.targets]]\nspeed_m_per_s = 700\nobservable = \"profile_mean_distance_over_d\"\n{profile}source = \"synthetic\"\n"
+        )
+    };
+    let text = target(&format!("profile = \"{}\"\n", file.display()));
+    let p = problem(&text, &dir.join("cache"));
+    std::fs::create_dir_all(dir.join("cache")).unwrap();
+    let at_truth = p.residuals(&[90e6]).unwrap();
+    let off = p.residuals(&[200e6]).unwrap();
+    eprintln!("profile residual at 90 MPa {at_truth:?}, at 200 MPa {off:?}");
+    assert_eq!(at_truth, vec![0.0]);
+    assert!(off[0] > 0.1, "a harder particle must miss the profile: {off:?}");
+    let path = common::root("studies/calibrate-cu-jc.toml");
+    let err = Problem::from_text(&target(""), &path, &materials::default_data_dir(), &dir.join("cache"))
+        .err()
+        .expect("a profile target without a file must be refused")
+        .to_string();
+    assert!(err.contains("calibration.targets[0].profile"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
