@@ -242,7 +242,8 @@ pub fn run_study(
     let problem = Problem::from_file(path, overrides, data_dir, &dir.join("cache")).map_err(other)?;
     let result = calibrate::run(problem).map_err(other)?;
     let run = CalibrationRun {
-        study: path.display().to_string(),
+        // Relative to the crate root when inside it, so that committed reports name no machine.
+        study: path.strip_prefix(env!("CARGO_MANIFEST_DIR")).unwrap_or(path).display().to_string(),
         name: scene.name.clone(),
         description: scene.description.clone(),
         particles_per_diameter: scene.resolution.particles_per_diameter,
