@@ -8,18 +8,23 @@
 //! - `conservation`  two elastic bodies collide: momentum, energy, separation
 //! - `waves`         plane-strain longitudinal wave speed
 //! - `conduction`    heat conduction against the 1D error-function solution
-//! - `scenes`        parsing, overrides, bad input, plan snapshots, what a plan switches off
+//! - `scenes`        parsing, overrides, bad input, plan snapshots, what a plan switches off,
+//!                   bar-shaped particles and rigid walls
 //! - `runs`          Case A smoke, determinism across thread counts, divergence diagnosis,
 //!                   every study file runs, the CLI's outputs
 //! - `cohesion`      cohesive zone: traction–separation work, pulling bonded blocks apart
-//! - `impact`        rebound distance and shape measures on known cases; shortcuts keep outcomes
+//! - `impact`        rebound distance and shape measures on known cases; every shortcut within
+//!                   its stated tolerance
 //! - `analytic`      A−R reconstruction fitted to the published window; empirical v_cr
 //! - `shapes`        profile format and comparison (synthetic profiles); Dykhuizen trends
 //! - `reports`       report pages pinned by snapshots
-//! - `window_regression`  CI regression on the recorded v_cr and v_max
+//! - `window_regression`  CI regression on the recorded v_cr and v_max (seed, strong adhesion,
+//!                   calibrated)
 //! - `fuzz`          mutated scene files and random overrides: errors, never panics
 //! - `converge`      observed order and Richardson estimate on a known power law
-//! - `calibration`   parameter recovery on a synthetic target, resume from cache, refusals
+//! - `calibration`   parameter recovery (JC A; cohesive σ0), resume from cache, refusals,
+//!                   particle swarm, profile targets, continuous window ends, Halton design,
+//!                   calibration page snapshot
 //! - `stress`        stress grid: every cell closes its energy budget or stops with a diagnosis
 
 mod suite;

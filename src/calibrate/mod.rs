@@ -60,14 +60,16 @@ pub struct Parameter {
 }
 
 impl Parameter {
-    /// Value of normalised coordinate `u` ∈ [0, 1].
+    /// Value of normalised coordinate `u` ∈ [0, 1], within [min, max] (the clamp after the
+    /// map matters in log space, where exp(ln min) can fall an ulp below min).
     pub fn value(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
-        if self.log {
+        let v = if self.log {
             (self.min.ln() + u * (self.max.ln() - self.min.ln())).exp()
         } else {
             self.min + u * (self.max - self.min)
-        }
+        };
+        v.clamp(self.min, self.max)
     }
     /// Normalised coordinate of `v`.
     pub fn coordinate(&self, v: f64) -> f64 {

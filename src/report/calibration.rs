@@ -170,10 +170,6 @@ pub fn calibration_page(run: &CalibrationRun) -> String {
     s
 }
 
-fn as_refs(v: &[(String, Vec<(f64, f64)>)]) -> Vec<(&str, Vec<(f64, f64)>)> {
-    v.iter().map(|(n, p)| (n.as_str(), p.clone())).collect()
-}
-
 /// Write calibration.json, iterations.csv, README.md and the two figures into `dir`.
 pub fn write(dir: &Path, run: &CalibrationRun) -> Result<(), ReportError> {
     std::fs::create_dir_all(dir).map_err(other)?;
@@ -206,26 +202,13 @@ pub fn write(dir: &Path, run: &CalibrationRun) -> Result<(), ReportError> {
             traces.push((format!("{} (start {s})", p.path), pts));
         }
     }
-    let (cost, traces) = (as_refs(&cost), as_refs(&traces));
     let fig = |e: Box<dyn std::error::Error>| ReportError::Other(format!("figure: {e}"));
+    let x = "iteration";
     let title = format!("{}: best cost", run.name);
-    let (x, y) = ("iteration", "log10 of best cost Σ w r²");
-    figures::both(
-        &dir.join("cost"),
-        (900, 600),
-        |r| figures::lines(r, &title, x, y, &cost),
-        |r| figures::lines(r, &title, x, y, &cost),
-    )
-    .map_err(fig)?;
+    figures::line_figure(&dir.join("cost"), (900, 600), &title, x, "log10 of best cost Σ w r²", &cost).map_err(fig)?;
     let title = format!("{}: parameter traces", run.name);
     let y = "normalised coordinate in [min, max] (log or linear)";
-    figures::both(
-        &dir.join("traces"),
-        (900, 600),
-        |r| figures::lines(r, &title, x, y, &traces),
-        |r| figures::lines(r, &title, x, y, &traces),
-    )
-    .map_err(fig)?;
+    figures::line_figure(&dir.join("traces"), (900, 600), &title, x, y, &traces).map_err(fig)?;
     Ok(())
 }
 

@@ -110,13 +110,25 @@ where
     Ok(())
 }
 
+/// A line figure of named series, drawn into `<stem>.png` and `<stem>.svg`.
+pub fn line_figure<S: AsRef<str>>(
+    stem: &Path,
+    size: (u32, u32),
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[(S, Vec<(f64, f64)>)],
+) -> DrawResult {
+    both(stem, size, |r| lines(r, title, x_desc, y_desc, series), |r| lines(r, title, x_desc, y_desc, series))
+}
+
 /// Line plot of several series against x.
-pub fn lines<DB: DrawingBackend>(
+pub fn lines<DB: DrawingBackend, S: AsRef<str>>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     x_desc: &str,
     y_desc: &str,
-    series: &[(&str, Vec<(f64, f64)>)],
+    series: &[(S, Vec<(f64, f64)>)],
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -133,7 +145,7 @@ where
         let c = Palette99::pick(k).to_rgba();
         chart
             .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
-            .label(*name)
+            .label(name.as_ref())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
     }
     chart

@@ -205,20 +205,17 @@ pub fn write_case_a(dir: &Path, c: &CaseA) -> Result<(), ReportError> {
         |r| figures::shapes(r, &frames, 3.0),
     )
     .map_err(fig)?;
-    let pts = |f: fn(&ShapeRow) -> f64| c.rows.iter().map(|r| (r.time_ns, f(r))).collect::<Vec<_>>();
+    let pts = |f: &dyn Fn(&ShapeRow) -> f64| c.rows.iter().map(|r| (r.time_ns, f(r))).collect::<Vec<_>>();
+    let b = &c.plan.bodies[PARTICLE];
+    let d_um = (b.lattice_extent_x() + b.spacing_m) * 1e6;
     let series = [
-        ("flattening ratio", pts(|r| r.flattening_ratio)),
-        ("height ratio", pts(|r| r.height_ratio)),
-        ("crater depth / D", pts(|r| r.crater_depth_um / 25.0)),
-        ("contact length / D", pts(|r| r.contact_length_um / 25.0)),
+        ("flattening ratio", pts(&|r| r.flattening_ratio)),
+        ("height ratio", pts(&|r| r.height_ratio)),
+        ("crater depth / D", pts(&|r| r.crater_depth_um / d_um)),
+        ("contact length / D", pts(&|r| r.contact_length_um / d_um)),
     ];
-    figures::both(
-        &dir.join("metrics"),
-        (1000, 600),
-        |r| figures::lines(r, "Case A shape metrics", "time (ns)", "ratio", &series),
-        |r| figures::lines(r, "Case A shape metrics", "time (ns)", "ratio", &series),
-    )
-    .map_err(fig)?;
+    figures::line_figure(&dir.join("metrics"), (1000, 600), "Case A shape metrics", "time (ns)", "ratio", &series)
+        .map_err(fig)?;
     let page = case_a_page(
         c,
         &output::version(),
@@ -430,15 +427,9 @@ pub fn write_converge(dir: &Path, name: &str, c: &crate::study::converge::Conver
             (e.observable.to_string(), pts)
         })
         .collect();
-    let series: Vec<(&str, Vec<(f64, f64)>)> = series.iter().map(|(n, p)| (n.as_str(), p.clone())).collect();
     let (title, x, y) = ("Error against run time", "log10 wall time (s)", "log10 |value − Richardson estimate|");
-    figures::both(
-        &dir.join("converge"),
-        (900, 600),
-        |r| figures::lines(r, title, x, y, &series),
-        |r| figures::lines(r, title, x, y, &series),
-    )
-    .map_err(|e| ReportError::Other(format!("figure: {e}")))
+    figures::line_figure(&dir.join("converge"), (900, 600), title, x, y, &series)
+        .map_err(|e| ReportError::Other(format!("figure: {e}")))
 }
 
 /// One resolution of a window convergence study.
@@ -542,15 +533,9 @@ pub fn write_scaling(
             (format!("{t} thread(s)"), pts)
         })
         .collect();
-    let series: Vec<(&str, Vec<(f64, f64)>)> = series.iter().map(|(n, p)| (n.as_str(), p.clone())).collect();
     let (title, x, y) = ("Time per step against particle count", "log10 particles", "log10 seconds per step");
-    figures::both(
-        &dir.join("scaling"),
-        (900, 600),
-        |r| figures::lines(r, title, x, y, &series),
-        |r| figures::lines(r, title, x, y, &series),
-    )
-    .map_err(|e| ReportError::Other(format!("figure: {e}")))
+    figures::line_figure(&dir.join("scaling"), (900, 600), title, x, y, &series)
+        .map_err(|e| ReportError::Other(format!("figure: {e}")))
 }
 
 /// The shortcut table (shortcuts.csv through polars, README.md with the same table).
