@@ -105,11 +105,11 @@ impl JohnsonCook {
         }
         let three_g = 3.0 * self.shear_modulus_pa;
         // f(Δ) = σ* − 3GΔ − σ_Y(ε_p + Δ, Δ/dt) is positive at 0 and negative at σ*/3G.
-        let f = |d: f64| sigma_trial - three_g * d - self.flow_stress(eps_p + d, d / dt, temperature_k);
         let (mut lo, mut hi) = (0.0, sigma_trial / three_g);
         let mut d = 0.5 * (sigma_trial - static_yield) / three_g;
         for _ in 0..60 {
-            let fd = f(d);
+            let (sigma_y, d_sigma_y) = self.flow_stress_and_slope(eps_p + d, d / dt, dt, theta);
+            let fd = sigma_trial - three_g * d - sigma_y;
             if fd > 0.0 {
                 lo = d
             } else {
@@ -118,23 +118,25 @@ impl JohnsonCook {
             if (hi - lo) <= 1e-14 * hi.max(1e-300) || fd == 0.0 {
                 break;
             }
-            // Newton on a secant-free analytic slope, falling back to bisection outside the bracket.
-            let slope = -three_g - self.flow_stress_slope(eps_p + d, d / dt, dt, temperature_k);
-            let next = d - fd / slope;
+            // Newton on the analytic slope, falling back to bisection outside the bracket.
+            let next = d - fd / (-three_g - d_sigma_y);
             d = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
         }
-        let sigma_y = self.flow_stress(eps_p + d, d / dt, temperature_k);
+        let sigma_y = self.flow_stress_and_slope(eps_p + d, d / dt, dt, theta).0;
         ReturnMapping { s: s_trial * (sigma_y / sigma_trial), d_eps_p: d, yield_stress_pa: sigma_y }
     }
 
-    /// dσ_Y/dΔ at ε = ε_p + Δ and rate Δ/dt (Pa).
-    fn flow_stress_slope(&self, eps: f64, rate: f64, dt: f64, temperature_k: f64) -> f64 {
-        let theta = self.thermal_factor(temperature_k);
+    /// σ_Y and dσ_Y/dΔ (Pa) at ε = ε_p + Δ, rate Δ/dt and thermal factor `theta`, sharing their
+    /// powers and logarithm: the return's Newton loop spent about a third of a Case A step in
+    /// `pow` when each evaluated its own (and the thermal factor, constant over a return, each
+    /// time). Same expressions as [`Self::flow_stress`], so the results are bit-identical.
+    #[inline]
+    fn flow_stress_and_slope(&self, eps: f64, rate: f64, dt: f64, theta: f64) -> (f64, f64) {
         let hard = self.hardening(eps);
         let d_hard = if eps > 0.0 { self.b_pa * self.n * eps.powf(self.n - 1.0) } else { 0.0 };
         let ratio = rate / self.reference_strain_rate_per_s;
         let (rate_f, d_rate_f) =
             if ratio > 1.0 { (1.0 + self.c * ratio.ln(), self.c / (rate * dt)) } else { (1.0, 0.0) };
-        theta * (d_hard * rate_f + hard * d_rate_f)
+        (hard * rate_f * theta, theta * (d_hard * rate_f + hard * d_rate_f))
     }
 }
