@@ -780,7 +780,6 @@ fn bench(args: &BenchArgs, out: Option<PathBuf>, force: bool) -> i32 {
     for &n in &args.resolutions {
         bar.set_message(format!("scaling: {n} cells across"));
         let mut s = scene.clone();
-        s.particle.velocity_m_per_s = scene.particle.velocity_m_per_s;
         s.resolution.particles_per_diameter = n;
         let row = scene::resolve(&s, &args.scene.scene, &args.scene.data_dir())
             .map_err(|e| e.to_string())
