@@ -973,16 +973,20 @@ fn calibrate_cmd(args: &SceneArgs, out: Option<PathBuf>, resume: bool) -> i32 {
         Err(code) => return code,
     };
     let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-calibration", scene.name)));
-    if let Err(e) = crate::calibrate::Problem::from_file(&args.scene, &args.set, &args.data_dir(), &out.join("cache")) {
-        eprintln!("error: {e}");
-        return 2;
-    }
+    let problem =
+        match crate::calibrate::Problem::from_file(&args.scene, &args.set, &args.data_dir(), &out.join("cache")) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 2;
+            }
+        };
     if !resume && let Err(e) = output::prepare_dir(&out, false, &[], &[]) {
         eprintln!("error: {e} (or pass --resume to continue the run there)");
         return 1;
     }
     let bar = spinner(false, "calibrating");
-    let result = crate::report::calibration::run_study(&args.scene, &args.set, &args.data_dir(), &out);
+    let result = crate::report::calibration::run_problem(&args.scene, &args.set, problem, &out);
     bar.finish_and_clear();
     let run = match result {
         Ok(r) => r,

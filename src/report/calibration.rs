@@ -220,9 +220,20 @@ pub fn run_study(
     data_dir: &Path,
     dir: &Path,
 ) -> Result<CalibrationRun, ReportError> {
+    let problem = Problem::from_file(path, overrides, data_dir, &dir.join("cache")).map_err(other)?;
+    run_problem(path, overrides, problem, dir)
+}
+
+/// Run a calibration problem already built from the study at `path` (with `overrides`) and
+/// write its report into `dir`.
+pub fn run_problem(
+    path: &Path,
+    overrides: &[String],
+    problem: Problem,
+    dir: &Path,
+) -> Result<CalibrationRun, ReportError> {
     let start = Instant::now();
     let scene = scene::load(path, overrides)?;
-    let problem = Problem::from_file(path, overrides, data_dir, &dir.join("cache")).map_err(other)?;
     let result = calibrate::run(problem).map_err(other)?;
     let run = CalibrationRun {
         // Relative to the crate root when inside it, so that committed reports name no machine.
