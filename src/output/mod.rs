@@ -37,6 +37,8 @@ pub struct Summary {
     pub wall_time_s: f64,
     pub threads: usize,
     pub energy: Energy,
+    /// Extremes of the solver's invariants over the run (see `sph::integrate`).
+    pub invariants: crate::sph::integrate::Invariants,
     /// Total energy at t = 0 (J/m).
     pub initial_total_energy_j_per_m: f64,
     /// |E_total − E_total(0)| / E_kinetic(0).
@@ -68,6 +70,7 @@ pub fn summary(sim: &Simulation, initial: &Energy, wall_time_s: f64, error: Opti
         wall_time_s,
         threads: rayon::current_num_threads(),
         energy: e,
+        invariants: sim.invariants,
         initial_total_energy_j_per_m: initial.total_j_per_m,
         energy_error_over_initial_kinetic: (e.total_j_per_m - initial.total_j_per_m).abs()
             / initial.kinetic_j_per_m.max(f64::MIN_POSITIVE),

@@ -257,7 +257,11 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                 .contact
                 .cohesive_zone
                 .as_ref()
-                .map(|c| plan::CohesiveZone { sigma0_pa: c.sigma0_pa, delta_c_m: c.delta_c_m }),
+                .map(|c| plan::CohesiveZone {
+                    sigma0_pa: c.sigma0_pa,
+                    delta_c_m: c.delta_c_m,
+                    shear_ratio: c.shear_ratio,
+                }),
         }),
     })
 }

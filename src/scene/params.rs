@@ -224,6 +224,14 @@ pub static PARAMS: &[Param] = &[
         get: |s| s.contact.cohesive_zone.as_ref().map(|c| c.delta_c_m),
     },
     Param {
+        path: "contact.cohesive_zone.shear_ratio",
+        unit: "1",
+        min: 1e-3,
+        max: 10.0,
+        description: "mode-mixity weight β of the cohesive zone: shear strength β σ0, slip limit δc/β (default 1)",
+        get: |s| s.contact.cohesive_zone.as_ref().map(|c| c.shear_ratio),
+    },
+    Param {
         path: "deposition.observe_after_contact_s",
         unit: "s",
         min: 1e-10,

@@ -198,8 +198,15 @@ impl Default for Contact {
 pub struct CohesiveZone {
     /// Cohesive traction σ0 (Pa).
     pub sigma0_pa: f64,
-    /// Critical opening δc (m).
+    /// Critical effective opening δc (m).
     pub delta_c_m: f64,
+    /// Mode-mixity weight β (1): shear strength β σ0, pure-slip critical opening δc/β.
+    #[serde(default = "default_shear_ratio")]
+    pub shear_ratio: f64,
+}
+
+fn default_shear_ratio() -> f64 {
+    1.0
 }
 
 /// Deposition criterion (see `study::impact`).

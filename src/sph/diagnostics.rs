@@ -15,11 +15,19 @@ pub struct Energy {
     pub plastic_work_j_per_m: f64,
     /// Artificial-viscosity dissipation so far (included in internal).
     pub viscous_dissipation_j_per_m: f64,
-    /// Energy held by contact overlap forces.
+    /// Energy stored in the contact penalty now (0 once the bodies have separated).
     pub contact_j_per_m: f64,
+    /// Work of the interface forces on the motion so far (≈ −(contact + contact viscous heat)).
+    pub interface_work_j_per_m: f64,
+    /// Viscous heat of contact pairs so far (included in the viscous dissipation).
+    pub contact_viscous_heat_j_per_m: f64,
     /// Work done against cohesive bonds (held by open bonds, spent on broken ones).
     pub adhesion_work_j_per_m: f64,
-    /// kinetic + internal + contact + adhesion; conserved by the equations.
+    /// Energy absorbed by the artificial-stress pair forces (not part of e).
+    pub artificial_stress_energy_j_per_m: f64,
+    /// Net work drawn from e by its Grüneisen pressure (heat turned back into motion).
+    pub thermal_pressure_work_j_per_m: f64,
+    /// kinetic + internal + contact + adhesion + artificial stress; conserved by the equations.
     pub total_j_per_m: f64,
 }
 
@@ -28,7 +36,7 @@ pub fn energy(sim: &Simulation) -> Energy {
     let p = &sim.particles;
     let kinetic: f64 = p.m.iter().zip(&p.state.v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum();
     let internal: f64 = p.m.iter().zip(&p.state.e).map(|(m, e)| m * e).sum();
-    let contact = sim.ledger.contact_energy_j_per_m;
+    let contact = sim.contact_stored_energy();
     let adhesion = sim.ledger.adhesion_work_j_per_m;
     Energy {
         kinetic_j_per_m: kinetic,
@@ -36,8 +44,12 @@ pub fn energy(sim: &Simulation) -> Energy {
         plastic_work_j_per_m: sim.ledger.plastic_work_j_per_m,
         viscous_dissipation_j_per_m: sim.ledger.viscous_dissipation_j_per_m,
         contact_j_per_m: contact,
+        interface_work_j_per_m: sim.ledger.interface_work_j_per_m,
+        contact_viscous_heat_j_per_m: sim.ledger.contact_viscous_heat_j_per_m,
         adhesion_work_j_per_m: adhesion,
-        total_j_per_m: kinetic + internal + contact + adhesion,
+        thermal_pressure_work_j_per_m: sim.ledger.thermal_pressure_work_j_per_m,
+        artificial_stress_energy_j_per_m: sim.ledger.artificial_stress_energy_j_per_m,
+        total_j_per_m: kinetic + internal + contact + adhesion + sim.ledger.artificial_stress_energy_j_per_m,
     }
 }
 

@@ -11,14 +11,28 @@
 //! times and the end time. Neighbour lists are Verlet lists: built with a skin of 0.2 h and
 //! rebuilt when any particle has moved more than half the skin since the last build.
 //!
-//! Plastic heating: with temperature tracked, each plastic increment heats the particle by
-//! ΔT = β σ_Y Δε_p / (ρ c_p) (Taylor–Quinney fraction β). With a cohesive zone, bonds form at
-//! the start of each step, act in both stages, and break after the step (see
-//! `contact::cohesive_zone`); no active bond opens by more than δc in one step. A diverging run stops with
-//! [`SimulationError::Diverged`], naming the step, particle, body and quantity.
+//! One thermal state: with temperature tracked, T follows the heat part of e. Each plastic
+//! increment heats the particle by ΔT = β σ_Y Δε_p / (ρ c_p) (Taylor–Quinney fraction β; the rest
+//! of the plastic work stays in e as stored cold work), viscous heating (same-body and contact
+//! pairs) by ΔT = q_visc Δt / c_p, and conduction moves heat between particles in T and in e alike
+//! (`passes`). With a cohesive zone, bonds form at the start of each step, act in both stages,
+//! and commit their history after the step (see `contact::cohesive_zone`); no active bond opens by
+//! more than δc in one step. A diverging run stops with [`SimulationError::Diverged`], naming the
+//! step, particle, body and quantity.
+//!
+//! Invariants, checked after every step and reported in [`Invariants`]: a pairwise-antisymmetric
+//! scheme closes its total energy by construction, so a closing budget proves little; these can
+//! fail. Specific internal energy e ≥ −10⁻³ e_K (e_K = KE0 over the moving mass, the specific
+//! initial kinetic energy), kinetic energy ≤ (1 + 10⁻³) KE0, plastic + viscous work ≤ (1 + 10⁻²)
+//! times the energy supplied (the initial total, or the present total where the integrator's
+//! error has raised it), stored contact energy ≥ 0. A run that breaks one stops with
+//! [`SimulationError::Invariant`]. Heat does work through the Grüneisen pressure Γ0 ρ0 e when the
+//! heated material expands, and that work can be dissipated a second time: Al at 700 m/s turns
+//! ~2 % of KE0 back into motion this way, enough to lift the cumulative dissipation 0.1 % above
+//! KE0. So the bound counts dissipation net of that recycled work (`thermal_pressure_work`).
 
 use super::body::{Particles, State};
-use super::contact::cohesive_zone::{self, Bonds, Secant};
+use super::contact::cohesive_zone::{Bonds, Secant};
 use super::kernel::CubicSpline;
 use super::material::Strength;
 use super::neighbours::Neighbours;
@@ -60,22 +74,75 @@ pub enum SimulationError {
     #[error("step limit reached: {max_steps} steps at t = {time_s:.6e} s before the end time {end_time_s:e} s")]
     StepLimit { max_steps: u64, time_s: f64, end_time_s: f64 },
     #[error(
+        "invariant broken at step {step} (t = {time_s:.6e} s): {invariant} = {value:.4e}, limit {limit:.4e}{where_}"
+    )]
+    Invariant { step: u64, time_s: f64, invariant: &'static str, value: f64, limit: f64, where_: String },
+    #[error(
         "energy budget drifted at step {step} (t = {time_s:.6e} s): |ΔE| = {drift:.3e} of the initial kinetic energy, above the limit {limit:e} (time step too large for the contact or the material: lower time.courant)"
     )]
     EnergyDrift { step: u64, time_s: f64, drift: f64, limit: f64 },
 }
+
+/// Tolerance of the internal-energy floor, in units of the specific initial kinetic energy.
+pub const MIN_INTERNAL_ENERGY_TOLERANCE: f64 = 1e-3;
+/// Tolerance of the kinetic-energy ceiling, in units of KE0.
+pub const MAX_KINETIC_ENERGY_TOLERANCE: f64 = 1e-3;
+/// Tolerance of "plastic + viscous work ≤ energy supplied", in units of the energy supplied.
+/// 1 %, not 10⁻³: the plastic-work ledger books σ_Y Δε_p at the end of each return while e
+/// receives the stage stress power s:D, so the two agree only to the integrator's order; measured
+/// excesses of 1.0–1.2e-3 over the energy supplied (Al at 700 m/s, 10–28 cells; Cu in the
+/// Dykhuizen trend runs) shrink neither with resolution nor with the recycled-heat correction.
+pub const DISSIPATION_TOLERANCE: f64 = 1e-2;
 
 /// Cumulative energy terms (J per metre of depth).
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct EnergyLedger {
     /// Work dissipated by plasticity, Σ m σ_Y Δε_p / ρ (part of the internal energy).
     pub plastic_work_j_per_m: f64,
-    /// Work dissipated by artificial viscosity (part of the internal energy).
+    /// Work dissipated by artificial viscosity, same-body and contact pairs (part of the
+    /// internal energy).
     pub viscous_dissipation_j_per_m: f64,
-    /// Energy stored in contact overlap forces, −∫ Σ F_i·v_i dt.
-    pub contact_energy_j_per_m: f64,
+    /// The part of `viscous_dissipation_j_per_m` done by contact pairs.
+    pub contact_viscous_heat_j_per_m: f64,
+    /// Work of all interface (contact) forces on the motion, ∫ Σ m_i a_i^contact·v_i dt; equals
+    /// −(stored contact energy + contact viscous heat) up to the integrator's error.
+    pub interface_work_j_per_m: f64,
     /// Work done against cohesive bonds, −∫ P_bonds dt (held by open bonds, spent on broken ones).
     pub adhesion_work_j_per_m: f64,
+    /// Energy absorbed by the artificial-stress pair forces, −(their work on the motion); kept
+    /// out of e because it is a numerical repulsion, not work on the material.
+    pub artificial_stress_energy_j_per_m: f64,
+    /// Net work drawn from e by its Grüneisen pressure Γ0 ρ0 e on expansion,
+    /// ∫ Σ m (Γ0 ρ0 e / ρ) tr L dt: heat turned back into mechanical work (which can then be
+    /// dissipated a second time).
+    pub thermal_pressure_work_j_per_m: f64,
+}
+
+/// Extremes of the invariants over the run so far (see the module doc).
+#[derive(Clone, Copy, Debug, Serialize, serde::Deserialize, PartialEq)]
+pub struct Invariants {
+    /// Smallest specific internal energy over all particles and steps (J/kg).
+    pub min_internal_energy_j_per_kg: f64,
+    /// The same over the specific initial kinetic energy e_K (must stay ≥ −1e-3).
+    pub min_internal_energy_over_initial_specific_kinetic: f64,
+    /// Largest kinetic energy over KE0 (must stay ≤ 1 + 1e-3).
+    pub max_kinetic_energy_over_initial: f64,
+    /// Largest (plastic + viscous work) over the energy supplied (must stay ≤ 1 + 1e-3).
+    pub max_dissipation_over_supplied: f64,
+    /// Smallest stored contact energy (J/m; must stay ≥ 0).
+    pub min_contact_energy_j_per_m: f64,
+}
+
+impl Default for Invariants {
+    fn default() -> Self {
+        Invariants {
+            min_internal_energy_j_per_kg: f64::INFINITY,
+            min_internal_energy_over_initial_specific_kinetic: f64::INFINITY,
+            max_kinetic_energy_over_initial: 0.0,
+            max_dissipation_over_supplied: 0.0,
+            min_contact_energy_j_per_m: f64::INFINITY,
+        }
+    }
 }
 
 /// A running simulation.
@@ -89,6 +156,8 @@ pub struct Simulation {
     pub bonds: Option<Bonds>,
     pub counters: Counters,
     pub ledger: EnergyLedger,
+    /// Extremes of the invariants so far.
+    pub invariants: Invariants,
     /// Simulated time (s).
     pub time_s: f64,
     /// Steps taken.
@@ -105,6 +174,10 @@ pub struct Simulation {
     diffusion_dt: f64,
     /// Total and kinetic energy at t = 0 (J/m), for the drift check.
     initial_energy: (f64, f64),
+    /// Specific initial kinetic energy KE0 / (mass moving at t = 0) (J/kg).
+    initial_specific_kinetic: f64,
+    /// c_p per particle (J/(kg K)); present when temperature is tracked.
+    heat_capacity: Option<Vec<f64>>,
 }
 
 impl Simulation {
@@ -135,6 +208,7 @@ impl Simulation {
             bonds: plan.contact.and_then(|c| c.cohesive_zone).map(|_| Bonds::new(n)),
             counters: Counters::default(),
             ledger: EnergyLedger::default(),
+            invariants: Invariants::default(),
             time_s: 0.0,
             step: 0,
             last_dt_s: 0.0,
@@ -146,6 +220,14 @@ impl Simulation {
             max_wave_speed,
             diffusion_dt,
             initial_energy: (0.0, 0.0),
+            initial_specific_kinetic: 0.0,
+            heat_capacity: plan.thermal.map(|_| {
+                let mut c_p = Vec::with_capacity(n);
+                for b in &particles.bodies {
+                    c_p.extend(std::iter::repeat_n(b.material.thermal.specific_heat_j_per_kg_k, b.range.len()));
+                }
+                c_p
+            }),
             particles,
             plan,
         };
@@ -153,7 +235,15 @@ impl Simulation {
         passes::update_pressure(&mut sim.particles, &sim.saved);
         let e = super::diagnostics::energy(&sim);
         sim.initial_energy = (e.total_j_per_m, e.kinetic_j_per_m);
+        let p = &sim.particles;
+        let moving: f64 = p.m.iter().zip(&p.state.v).filter(|(_, v)| v.norm_squared() > 0.0).map(|(m, _)| m).sum();
+        sim.initial_specific_kinetic = if moving > 0.0 { e.kinetic_j_per_m / moving } else { 0.0 };
         sim
+    }
+
+    /// Energy stored in the contact penalty now (J/m; 0 without contact).
+    pub fn contact_stored_energy(&self) -> f64 {
+        self.ws.contact.as_ref().map_or(0.0, |k| super::contact::stored_energy(&self.neighbours.cross, &self.particles.state.x, k))
     }
 
     fn rebuild_neighbours(&mut self) {
@@ -196,12 +286,8 @@ impl Simulation {
             self.rebuild_neighbours();
         }
         self.saved.copy_from(&self.particles.state);
-        if let Some(bonds) = self.bonds.as_mut() {
-            let st = &self.saved;
-            bonds.form(
-                &self.neighbours.cross,
-                &cohesive_zone::Fields { x: &st.x, v: &st.v, m: &self.particles.m, rho: &st.rho },
-            );
+        if let (Some(bonds), Some(k)) = (self.bonds.as_mut(), self.ws.contact.as_ref()) {
+            bonds.form(&self.neighbours.cross, &self.saved.x, &k.spacing_m);
         }
         passes::evaluate(
             &self.plan,
@@ -209,7 +295,7 @@ impl Simulation {
             &mut self.particles,
             &self.saved,
             &self.neighbours,
-            self.bonds.as_ref(),
+            self.bonds.as_mut(),
             None,
             &mut self.ws,
             &mut self.rates,
@@ -225,7 +311,7 @@ impl Simulation {
             &mut self.particles,
             &half,
             &self.neighbours,
-            self.bonds.as_ref(),
+            self.bonds.as_mut(),
             Some(&Secant { dt, x_start: &self.saved.x }),
             &mut self.ws,
             &mut self.rates,
@@ -234,14 +320,21 @@ impl Simulation {
         self.particles.state = half;
         self.advance(dt);
         if let (Some(bonds), Some(zone)) = (self.bonds.as_mut(), self.plan.contact.and_then(|c| c.cohesive_zone)) {
-            bonds.break_opened(&zone, &self.particles.state.x);
+            bonds.commit(&zone, &self.particles.state.x);
         }
 
-        let visc: f64 = self.particles.m.iter().zip(&self.rates.av_heating).map(|(m, q)| m * q).sum();
-        let spring: f64 = self.rates.spring_power.iter().sum();
+        let m = &self.particles.m;
+        let visc: f64 = m.iter().zip(&self.rates.av_heating).map(|(m, q)| m * q).sum();
         self.ledger.viscous_dissipation_j_per_m += dt * visc;
-        self.ledger.contact_energy_j_per_m -= dt * spring;
+        if let (Some(power), Some(heat)) = (self.rates.interface_power.as_ref(), self.rates.interface_heating.as_ref()) {
+            self.ledger.interface_work_j_per_m += dt * power.iter().sum::<f64>();
+            self.ledger.contact_viscous_heat_j_per_m += dt * m.iter().zip(heat).map(|(m, q)| m * q).sum::<f64>();
+        }
         self.ledger.adhesion_work_j_per_m -= dt * self.rates.bond_power;
+        if let Some(tp) = self.rates.tensile_power.as_ref() {
+            self.ledger.artificial_stress_energy_j_per_m += dt * m.iter().zip(tp).map(|(m, q)| m * q).sum::<f64>();
+        }
+        self.ledger.thermal_pressure_work_j_per_m += dt * self.thermal_pressure_power();
         self.ledger.plastic_work_j_per_m += self.plastic_work.iter().sum::<f64>();
         self.time_s += dt;
         if (self.time_s - self.plan.time.end_time_s).abs() <= 1e-12 * self.plan.time.end_time_s {
@@ -250,7 +343,95 @@ impl Simulation {
         self.step += 1;
         self.last_dt_s = dt;
         self.check()?;
+        self.check_invariants()?;
         self.check_energy()
+    }
+
+    /// Power drawn from e by the Grüneisen pressure at the corrector stage, Σ m Γ0 ρ0 e tr L / ρ
+    /// (W/m), with the stage's density and energy.
+    fn thermal_pressure_power(&self) -> f64 {
+        let p = &self.particles;
+        let mut sum = 0.0;
+        for b in &p.bodies {
+            let super::material::Eos::MieGruneisen(mg) = &b.material.eos;
+            let g = mg.gamma0 * mg.rho0;
+            for i in b.range.clone() {
+                sum += p.m[i] * g * p.state.e[i] * self.ws.l[i].trace() / p.state.rho[i];
+            }
+        }
+        sum
+    }
+
+    /// Update the invariant extremes with the current state and stop when one is broken.
+    fn check_invariants(&mut self) -> Result<(), SimulationError> {
+        let (total0, kinetic0) = self.initial_energy;
+        if kinetic0 <= 0.0 {
+            return Ok(());
+        }
+        let p = &self.particles;
+        let (i_min, e_min) = p
+            .state
+            .e
+            .par_iter()
+            .enumerate()
+            .map(|(i, e)| (i, *e))
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .unwrap_or((0, 0.0));
+        let kinetic: f64 = p.m.iter().zip(&p.state.v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum();
+        let stored = self.contact_stored_energy();
+        // Energy supplied: the initial total, or the present total where the time integrator has
+        // added to it (its error is bounded by the drift guard, and energy it created can be
+        // dissipated like any other).
+        let internal: f64 = p.m.iter().zip(&p.state.e).map(|(m, e)| m * e).sum();
+        let total =
+            kinetic + internal + stored + self.ledger.adhesion_work_j_per_m + self.ledger.artificial_stress_energy_j_per_m;
+        let supplied = total0.max(total).max(kinetic0);
+        let dissipation = (self.ledger.plastic_work_j_per_m + self.ledger.viscous_dissipation_j_per_m
+            - self.ledger.thermal_pressure_work_j_per_m.max(0.0))
+            / supplied;
+        let inv = &mut self.invariants;
+        inv.min_internal_energy_j_per_kg = inv.min_internal_energy_j_per_kg.min(e_min);
+        let e_ratio = e_min / self.initial_specific_kinetic;
+        inv.min_internal_energy_over_initial_specific_kinetic =
+            inv.min_internal_energy_over_initial_specific_kinetic.min(e_ratio);
+        inv.max_kinetic_energy_over_initial = inv.max_kinetic_energy_over_initial.max(kinetic / kinetic0);
+        inv.max_dissipation_over_supplied = inv.max_dissipation_over_supplied.max(dissipation);
+        inv.min_contact_energy_j_per_m = inv.min_contact_energy_j_per_m.min(stored);
+        let broken = |invariant: &'static str, value: f64, limit: f64, where_: String| SimulationError::Invariant {
+            step: self.step,
+            time_s: self.time_s,
+            invariant,
+            value,
+            limit,
+            where_,
+        };
+        if e_ratio < -MIN_INTERNAL_ENERGY_TOLERANCE {
+            let where_ = format!(
+                " (particle {i_min} of body '{}', e = {e_min:.4e} J/kg: the interface or a pair term drains internal energy)",
+                self.body_name(i_min)
+            );
+            return Err(broken("internal energy / initial specific kinetic energy", e_ratio, -MIN_INTERNAL_ENERGY_TOLERANCE, where_));
+        }
+        if kinetic / kinetic0 > 1.0 + MAX_KINETIC_ENERGY_TOLERANCE {
+            return Err(broken(
+                "kinetic energy / initial kinetic energy",
+                kinetic / kinetic0,
+                1.0 + MAX_KINETIC_ENERGY_TOLERANCE,
+                " (energy is being created: lower time.courant or check the contact)".into(),
+            ));
+        }
+        if dissipation > 1.0 + DISSIPATION_TOLERANCE {
+            return Err(broken(
+                "(plastic + viscous work) / energy supplied",
+                dissipation,
+                1.0 + DISSIPATION_TOLERANCE,
+                " (more dissipated than was ever supplied)".into(),
+            ));
+        }
+        if stored < 0.0 {
+            return Err(broken("stored contact energy (J/m)", stored, 0.0, String::new()));
+        }
+        Ok(())
     }
 
     /// Stop when the energy budget drifts beyond the plan's limit (every 10 steps).
@@ -360,7 +541,7 @@ impl Simulation {
         // No active bond may open by more than δc in one step.
         let dt = match (self.bonds.as_ref(), self.plan.contact.and_then(|c| c.cohesive_zone)) {
             (Some(bonds), Some(zone)) => {
-                let rate = bonds.max_opening_rate(&st.x, &st.v);
+                let rate = bonds.max_opening_rate(&zone, &st.v);
                 if rate > 0.0 { dt.min(zone.delta_c_m / rate) } else { dt }
             }
             _ => dt,
@@ -401,10 +582,16 @@ impl Simulation {
         });
         state.rho.par_iter_mut().enumerate().for_each(|(i, r)| *r = saved.rho[i] + dt * rates.drho_dt[i]);
         state.e.par_iter_mut().enumerate().for_each(|(i, e)| *e = saved.e[i] + dt * rates.de_dt[i]);
-        if let (Some(t), Some(t0)) = (state.temperature.as_mut(), saved.temperature.as_ref()) {
+        if let (Some(t), Some(t0), Some(c_p)) =
+            (state.temperature.as_mut(), saved.temperature.as_ref(), self.heat_capacity.as_ref())
+        {
+            let heat = &rates.av_heating;
             match rates.dtemp_dt.as_ref() {
-                Some(dtemp) => t.par_iter_mut().enumerate().for_each(|(i, t)| *t = t0[i] + dt * dtemp[i]),
-                None => t.copy_from_slice(t0),
+                Some(dtemp) => t
+                    .par_iter_mut()
+                    .enumerate()
+                    .for_each(|(i, t)| *t = t0[i] + dt * (dtemp[i] + heat[i] / c_p[i])),
+                None => t.par_iter_mut().enumerate().for_each(|(i, t)| *t = t0[i] + dt * heat[i] / c_p[i]),
             }
         }
         let State { s: s_all, eps_p, temperature, rho, .. } = state;

@@ -24,6 +24,11 @@ impl PairList {
         self.offsets[i]..self.offsets[i + 1]
     }
 
+    /// Number of particles the list has rows for.
+    pub fn particles(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
     /// Number of (directed) pairs.
     pub fn len(&self) -> usize {
         self.j.len()

@@ -4,6 +4,8 @@
 //! kernel → equation_of_state → velocity_gradient → continuity → stress_rate
 //!        → [artificial_stress] → momentum_energy → [contact → [cohesive_zone]] → [heat_conduction]
 //! ```
+//! The corrected velocity gradient L_i and its correction B_i⁻¹ are computed once and drive
+//! density, stress rate, momentum and the energy equation alike (see `terms::momentum`).
 //! Each optional pass runs only when its plan slot is set; the momentum loop is instantiated once
 //! per combination of (viscosity on/off) × (artificial stress on/off), chosen by one `match`.
 //! Every pass run and every pair visited is counted, so tests can assert what was skipped.
@@ -33,10 +35,16 @@ pub struct Rates {
     pub ds_dt: Vec<Sym2>,
     /// dT/dt from conduction (K/s); present when conduction runs.
     pub dtemp_dt: Option<Vec<f64>>,
-    /// Viscous heating per particle (W/kg).
+    /// Viscous heating per particle (W/kg), same-body and contact pairs.
     pub av_heating: Vec<f64>,
-    /// Power of the contact overlap force per particle (W/m).
-    pub spring_power: Vec<f64>,
+    /// Power of the interface (contact) forces on each particle's motion (W/m); present with
+    /// contact.
+    pub interface_power: Option<Vec<f64>>,
+    /// Power absorbed by the artificial-stress pair forces per particle (W/kg; not in de_dt);
+    /// present when the term is on.
+    pub tensile_power: Option<Vec<f64>>,
+    /// Viscous heating by contact pairs alone per particle (W/kg); present with contact.
+    pub interface_heating: Option<Vec<f64>>,
     /// Power of the cohesive bond forces, all bonds together (W/m).
     pub bond_power: f64,
 }
@@ -70,11 +78,19 @@ pub struct Workspace {
     pub same_kernel: PairKernel,
     pub cross_kernel: PairKernel,
     pub l: Vec<Mat2>,
-    pub sigma_over_rho2: Vec<Sym2>,
-    /// Artificial stress R per particle; present when the term is on.
-    pub r: Option<Vec<Sym2>>,
+    /// Kernel-gradient correction B⁻¹ per particle (see `velocity_gradient`).
+    pub b_inv: Vec<Mat2>,
+    /// σ_i B_i⁻ᵀ per particle (Pa).
+    pub corrected_stress: Vec<Mat2>,
+    /// σ_i : L_i / ρ_i per particle (W/kg).
+    pub stress_power: Vec<f64>,
+    /// Artificial stress R and the kernel value at the current spacing per particle; present
+    /// when the term is on.
+    pub r: Option<(Vec<Sym2>, Vec<f64>)>,
     /// Conductivity per particle; present when conduction runs.
     pub conductivity: Option<Conductivity>,
+    /// Penalty constants per particle; present with contact.
+    pub contact: Option<contact::Constants>,
 }
 
 impl Workspace {
@@ -93,9 +109,12 @@ impl Workspace {
             same_kernel: PairKernel::default(),
             cross_kernel: PairKernel::default(),
             l: vec![Mat2::zeros(); n],
-            sigma_over_rho2: vec![Sym2::ZERO; n],
-            r: plan.artificial_stress.map(|_| vec![Sym2::ZERO; n]),
+            b_inv: vec![Mat2::identity(); n],
+            corrected_stress: vec![Mat2::zeros(); n],
+            stress_power: vec![0.0; n],
+            r: plan.artificial_stress.map(|_| (vec![Sym2::ZERO; n], vec![0.0; n])),
             conductivity,
+            contact: plan.contact.map(|_| contact::Constants::new(particles)),
         }
     }
 }
@@ -109,7 +128,9 @@ impl Rates {
             ds_dt: vec![Sym2::ZERO; n],
             dtemp_dt: plan.thermal.filter(|t| t.conduction).map(|_| vec![0.0; n]),
             av_heating: vec![0.0; n],
-            spring_power: vec![0.0; n],
+            interface_power: plan.contact.map(|_| vec![0.0; n]),
+            interface_heating: plan.contact.map(|_| vec![0.0; n]),
+            tensile_power: plan.artificial_stress.map(|_| vec![0.0; n]),
             bond_power: 0.0,
         }
     }
@@ -143,7 +164,7 @@ pub fn evaluate(
     particles: &mut Particles,
     state: &State,
     nbrs: &Neighbours,
-    bonds: Option<&Bonds>,
+    bonds: Option<&mut Bonds>,
     secant: Option<&Secant>,
     ws: &mut Workspace,
     rates: &mut Rates,
@@ -152,14 +173,25 @@ pub fn evaluate(
     let n = particles.len();
     ws.same_kernel.compute(&nbrs.same, &state.x, kernel);
     counters.count("kernel");
-    if plan.contact.is_some() {
+    let contact_viscosity = plan.contact.is_some_and(|c| c.viscosity) && plan.artificial_viscosity.is_some();
+    let conduction = ws.conductivity.is_some();
+    if plan.contact.is_some() && (contact_viscosity || conduction) {
         ws.cross_kernel.compute(&nbrs.cross, &state.x, kernel);
     }
 
     update_pressure(particles, state);
     counters.count("equation_of_state");
 
-    velocity_gradient::compute(&nbrs.same, &ws.same_kernel, &state.x, &state.v, &particles.m, &state.rho, &mut ws.l);
+    velocity_gradient::compute(
+        &nbrs.same,
+        &ws.same_kernel,
+        &state.x,
+        &state.v,
+        &particles.m,
+        &state.rho,
+        &mut ws.l,
+        &mut ws.b_inv,
+    );
     counters.count("velocity_gradient");
     continuity::compute(&state.rho, &ws.l, &mut rates.drho_dt);
     counters.count("continuity");
@@ -170,11 +202,14 @@ pub fn evaluate(
     counters.count("stress_rate");
 
     let p = &particles.p;
-    ws.sigma_over_rho2.par_iter_mut().enumerate().for_each(|(i, t)| {
-        *t = (state.s[i] + Sym2::iso(-p[i])) * (1.0 / (state.rho[i] * state.rho[i]));
+    let (l, b_inv) = (&ws.l, &ws.b_inv);
+    ws.corrected_stress.par_iter_mut().zip(ws.stress_power.par_iter_mut()).enumerate().for_each(|(i, (cs, sp))| {
+        let sigma = (state.s[i] + Sym2::iso(-p[i])).to_mat();
+        *cs = sigma * b_inv[i].transpose();
+        *sp = sigma.component_mul(&l[i]).sum() / state.rho[i];
     });
-    if let (Some(art), Some(r)) = (plan.artificial_stress, ws.r.as_mut()) {
-        artificial_stress::compute(art.epsilon, p, &state.s, &state.rho, r);
+    if let (Some(art), Some((r, w_spacing))) = (plan.artificial_stress, ws.r.as_mut()) {
+        artificial_stress::compute(art.epsilon, kernel, p, &state.s, &particles.m, &state.rho, r, w_spacing);
         counters.count("artificial_stress");
         let tensile = r.iter().filter(|r| **r != Sym2::ZERO).count() as f64 / n.max(1) as f64;
         counters.max_tensile_fraction = counters.max_tensile_fraction.max(tensile);
@@ -186,7 +221,8 @@ pub fn evaluate(
         m: &particles.m,
         rho: &state.rho,
         c: &particles.c,
-        sigma_over_rho2: &ws.sigma_over_rho2,
+        corrected_stress: &ws.corrected_stress,
+        stress_power: &ws.stress_power,
     };
     let h = kernel.h;
     for b in &particles.bodies {
@@ -195,14 +231,13 @@ pub fn evaluate(
             dv_dt: &mut rates.dv_dt[range.clone()],
             de_dt: &mut rates.de_dt[range.clone()],
             av_heating: &mut rates.av_heating[range.clone()],
+            tensile_power: rates.tensile_power.as_mut().map(|t| &mut t[range.clone()]),
         };
         let first = range.start;
         let same = &nbrs.same;
         let kern = &ws.same_kernel;
-        let tensile = plan.artificial_stress.zip(ws.r.as_deref()).map(|(art, r)| artificial_stress::Monaghan {
-            r,
-            inv_w_dp: 1.0 / kernel.w(b.spacing_m),
-            exponent: art.exponent,
+        let tensile = plan.artificial_stress.zip(ws.r.as_ref()).map(|(art, (r, w_spacing))| {
+            artificial_stress::Monaghan { r, w_spacing, exponent: art.exponent }
         });
         match (plan.artificial_viscosity, tensile) {
             (Some(av), Some(t)) => {
@@ -226,23 +261,27 @@ pub fn evaluate(
     counters.count("momentum_energy");
     counters.same_pair_visits += nbrs.same.len() as u64;
 
-    if let Some(contact_plan) = plan.contact {
-        let cf = contact::Fields { x: &state.x, v: &state.v, m: &particles.m, rho: &state.rho, p, c: &particles.c };
-        let (dv, de, heat, sp) = (&mut rates.dv_dt, &mut rates.de_dt, &mut rates.av_heating, &mut rates.spring_power);
+    if let (Some(contact_plan), Some(constants), Some(power), Some(heating)) =
+        (plan.contact, ws.contact.as_ref(), rates.interface_power.as_mut(), rates.interface_heating.as_mut())
+    {
+        let cf = contact::Fields { x: &state.x, v: &state.v, m: &particles.m, rho: &state.rho, c: &particles.c };
+        let out = contact::Rates {
+            dv_dt: &mut rates.dv_dt,
+            de_dt: &mut rates.de_dt,
+            av_heating: &mut rates.av_heating,
+            interface_power: power,
+            interface_heating: heating,
+        };
         match plan.artificial_viscosity.filter(|_| contact_plan.viscosity) {
             Some(av) => contact::accumulate(
                 &nbrs.cross,
                 &ws.cross_kernel,
                 &cf,
+                constants,
                 &artificial_viscosity::Monaghan::new(&av, h),
-                dv,
-                de,
-                heat,
-                sp,
+                out,
             ),
-            None => {
-                contact::accumulate(&nbrs.cross, &ws.cross_kernel, &cf, &artificial_viscosity::Off, dv, de, heat, sp)
-            }
+            None => contact::accumulate(&nbrs.cross, &ws.cross_kernel, &cf, constants, &artificial_viscosity::Off, out),
         }
         counters.count("contact");
         counters.cross_pair_visits += nbrs.cross.len() as u64;
@@ -257,8 +296,19 @@ pub fn evaluate(
         (ws.conductivity.as_ref(), rates.dtemp_dt.as_mut(), state.temperature.as_ref())
     {
         dt.fill(0.0);
-        heat_conduction::accumulate(&nbrs.same, &ws.same_kernel, &state.x, &particles.m, &state.rho, temp, cond, h, dt);
-        if plan.contact.is_some() {
+        heat_conduction::accumulate(
+            &nbrs.same,
+            &ws.same_kernel,
+            &state.x,
+            &particles.m,
+            &state.rho,
+            temp,
+            cond,
+            h,
+            None,
+            dt,
+        );
+        if let Some(k) = ws.contact.as_ref() {
             heat_conduction::accumulate(
                 &nbrs.cross,
                 &ws.cross_kernel,
@@ -268,9 +318,12 @@ pub fn evaluate(
                 temp,
                 cond,
                 h,
+                Some(&k.spacing_m),
                 dt,
             );
         }
+        // One thermal state: conducted heat leaves or enters e as it leaves or enters T.
+        rates.de_dt.par_iter_mut().enumerate().for_each(|(i, de)| *de += cond.c_p[i] * dt[i]);
         counters.count("heat_conduction");
     }
 

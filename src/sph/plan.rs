@@ -110,8 +110,11 @@ pub struct Contact {
 pub struct CohesiveZone {
     /// Constant cohesive traction σ0 (Pa).
     pub sigma0_pa: f64,
-    /// Critical opening δc (m); the work of adhesion is σ0 δc (J/m²).
+    /// Critical effective opening δc (m); the work of adhesion is σ0 δc (J/m²) in any mode.
     pub delta_c_m: f64,
+    /// Mode-mixity weight β of the effective opening δ_eff = √(⟨δ_n⟩² + β² δ_t²) (Camacho &
+    /// Ortiz 1996): the shear strength is β σ0 and a pure slip breaks the bond at δc/β.
+    pub shear_ratio: f64,
 }
 
 /// Time control.

@@ -34,6 +34,12 @@ impl Sym2 {
         Sym2 { xx: a, yy: a, xy: 0.0 }
     }
 
+    /// The full 2×2 matrix.
+    #[inline]
+    pub fn to_mat(&self) -> Mat2 {
+        Mat2::new(self.xx, self.xy, self.xy, self.yy)
+    }
+
     /// `T · v`.
     #[inline]
     pub fn dot(&self, v: &Vec2) -> Vec2 {

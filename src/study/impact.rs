@@ -18,8 +18,8 @@
 //!
 //! Two shortcuts, both optional and both tested to leave the outcome unchanged: the free flight
 //! before contact is skipped exactly (`Simulation::coast`), and a run stops early once a rebound is
-//! decided: no active bond left, no cross-body pair within the kernel support (no force acts
-//! between the bodies any more), the particle's centre of mass moving up (away from the substrate,
+//! decided: no active bond left, no cross-body pair within the contact range (no force or heat
+//! passes between the bodies any more), the particle's centre of mass moving up (away from the substrate,
 //! whose bottom is fixed), and the rebound distance already above the threshold. The rebound distance reported for an early stop is
 //! extrapolated to the observation time at the separation speed (flagged as such).
 
@@ -121,7 +121,8 @@ pub struct Surface {
 pub struct Proximity {
     /// Some particle of the particle body is in contact with the substrate.
     pub touching: bool,
-    /// Some cross-body pair is within the kernel support (the bodies still interact).
+    /// Some cross-body pair is within its lattice spacing, the range of the contact penalty,
+    /// of its viscosity and of heat conduction across the interface (the bodies still interact).
     pub interacting: bool,
 }
 
@@ -134,13 +135,13 @@ impl Surface {
     pub fn update(&mut self, sim: &Simulation) -> Proximity {
         let p = &sim.particles;
         let list = &sim.neighbours.cross;
-        let support = sim.kernel.support();
+        let spacing = |i: usize| p.bodies[p.body[i] as usize].spacing_m;
         let mut seen = Proximity { touching: false, interacting: false };
         for i in p.bodies[PARTICLE].range.clone() {
             for k in list.range(i) {
                 let j = list.j[k] as usize;
                 let r = (p.state.x[i] - p.state.x[j]).norm();
-                seen.interacting |= r < support;
+                seen.interacting |= r < 0.5 * (spacing(i) + spacing(j));
                 self.closest[i] = self.closest[i].min(r);
                 if r <= CONTACT_RANGE * contact_distance(&p.m, &p.state.rho, i, j) {
                     self.ever[i] = true;
@@ -198,6 +199,11 @@ pub fn run_past_contact(
 
 /// Run `plan` (a particle–substrate scene) and judge the outcome.
 pub fn run(plan: Plan, criteria: &Criteria) -> Result<ImpactResult, SimulationError> {
+    run_with_simulation(plan, criteria).map(|(_, r)| r)
+}
+
+/// [`run`], also handing back the simulation in its final state (for its ledgers and invariants).
+pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulation, ImpactResult), SimulationError> {
     let start = Instant::now();
     let speed = -plan.bodies[PARTICLE].velocity_m_per_s[1];
     let spacing = plan.bodies[PARTICLE].spacing_m;
@@ -250,7 +256,7 @@ pub fn run(plan: Plan, criteria: &Criteria) -> Result<ImpactResult, SimulationEr
     let interface_max_plastic_strain =
         p.state.eps_p.as_ref().map_or(0.0, |e| surface_ids.iter().map(|&i| e[i]).fold(0.0, f64::max));
     let (_, v_p) = diagnostics::body_centre(&sim, PARTICLE);
-    Ok(ImpactResult {
+    let result = ImpactResult {
         speed_m_per_s: speed,
         outcome: if rebound > threshold && bonded_length_m == 0.0 { Outcome::Rebounded } else { Outcome::Deposited },
         rebound_distance_m: rebound,
@@ -271,7 +277,8 @@ pub fn run(plan: Plan, criteria: &Criteria) -> Result<ImpactResult, SimulationEr
         particles: n,
         steps: sim.step,
         wall_time_s: start.elapsed().as_secs_f64(),
-    })
+    };
+    Ok((sim, result))
 }
 
 /// Judge one impact of `scene` (as written, with its path for messages) at `speed` (m/s), on a

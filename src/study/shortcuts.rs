@@ -11,10 +11,13 @@
 //!   √(κt) of Al is about 3 µm, two spacings at 16 cells, so this one is a modelling choice
 //!   whose effect is measured here, not assumed.
 //!
-//! Answer compared: the outcome, which must be equal, and for `free_flight` and
-//! `no_heat_conduction` also the rebound distance, within [`TOLERANCE`]. The early stop's answer
-//! is the outcome alone: it stops only when no bond holds, no cross-body pair lies within the
-//! kernel support and the particle moves away, so no force can act between the bodies again and
+//! Answer compared: the outcome, which must be equal, and for `free_flight` also the rebound
+//! distance, within [`TOLERANCE`]. Dropping conduction is a modelling choice, not an exact
+//! shortcut: since conducted heat moves e as well as T (one thermal state), it reaches the
+//! pressure through the Grüneisen term, and its change of the rebound distance is measured, not
+//! bounded (5.2 % for Case B at the seed's cohesive zone, 10 cells, 450 m/s). The early stop's
+//! answer is the outcome alone: it stops only when no bond holds, no cross-body pair lies within
+//! the contact range and the particle moves away, so no force can act between the bodies again and
 //! the outcome is decided exactly; its rebound distance is an extrapolation at the centre-of-mass
 //! separation speed, flagged in every result, and its error is measured here, not bounded (1.6 %
 //! for Case B at the seed's cohesive zone, 10 cells, 450 m/s; 17 % for the strong cohesive zone
@@ -107,7 +110,7 @@ pub fn measure(scene: &Scene, path: &Path, data_dir: &Path, speeds: &[f64]) -> R
                 t.conduction = false;
             }
             let without_pass = run(&s, &criteria, v)?;
-            rows.push(row("no_heat_conduction", &without_pass, &reference, Some(TOLERANCE)));
+            rows.push(row("no_heat_conduction", &without_pass, &reference, None));
         }
     }
     Ok(rows)

@@ -9,7 +9,46 @@ use coldspray::sph::tensor::Vec2;
 use coldspray::sph::{Simulation, diagnostics};
 use coldspray::study::observables;
 
-const ZONE: CohesiveZone = CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8 };
+const ZONE: CohesiveZone = CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0 };
+
+/// Two particles one spacing apart, bonded; returns (positions, masses, densities, bonds).
+fn bonded_pair(dp: f64) -> (Vec<Vec2>, [f64; 2], [f64; 2], Bonds) {
+    let rho = 8930.0;
+    let x = vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)];
+    let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
+    let mut bonds = Bonds::new(2);
+    bonds.form(&cross, &x, &[dp; 2]);
+    assert_eq!(bonds.counts.formed, 1);
+    (x, [rho * dp * dp; 2], [rho; 2], bonds)
+}
+
+/// Move particle 0 through the relative displacements `steps` (m per step, as the integrator
+/// does: forces at the midpoint state, secant traction, commit after the step); returns the work
+/// done against the bond after each step (J/m).
+fn drive(zone: &CohesiveZone, dp: f64, steps: &[Vec2]) -> (Vec<f64>, Bonds) {
+    let (mut x, m, rho, mut bonds) = bonded_pair(dp);
+    let dt = 1e-10;
+    let mut work = 0.0;
+    let mut history = Vec::new();
+    for ds in steps {
+        let v = [ds / dt, Vec2::zeros()];
+        let mut dv = vec![Vec2::zeros(); 2];
+        let x_start = x.clone();
+        let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
+        let power = bonds.accumulate(
+            zone,
+            &Fields { x: &x_mid, v: &v, m: &m, rho: &rho },
+            Some(&Secant { dt, x_start: &x_start }),
+            &mut dv,
+            &[false; 2],
+        );
+        work -= power * dt;
+        x = x.iter().zip(&v).map(|(x, v)| x + v * dt).collect();
+        bonds.commit(zone, &x);
+        history.push(work);
+    }
+    (history, bonds)
+}
 
 /// One bond opened along an uneven sequence of steps, some of which jump across δc: the work of
 /// the bond force, Σ P dt with the corrector-stage (secant) traction, is σ0 ℓ δc to round-off
@@ -18,40 +57,66 @@ const ZONE: CohesiveZone = CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8 };
 #[test]
 fn traction_separation_law_integrates_to_work_of_adhesion() {
     let dp = 1e-6;
-    let rho = 8930.0;
-    let m = [rho * dp * dp; 2];
-    let rho_v = [rho; 2];
-    let fixed = [false; 2];
-    let mut x = vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)];
-    let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
-    let mut bonds = Bonds::new(2);
-    bonds.form(&cross, &Fields { x: &x, v: &[Vec2::zeros(); 2], m: &m, rho: &rho_v });
-    assert_eq!(bonds.counts.formed, 1);
     // Opening steps (m): a compression first, then uneven openings, two of them across δc.
-    let steps = [-3e-9, 3e-9, 2e-9, 0.5e-9, 4e-9, 7e-9, 1e-9, 2e-8];
-    let mut work = 0.0;
-    let dt = 1e-10;
-    for ds in steps {
-        let v = [Vec2::new(0.0, ds / dt), Vec2::zeros()];
-        let mut dv = vec![Vec2::zeros(); 2];
-        let x_start = x.clone();
-        // Forces at the midpoint state, as the integrator evaluates them.
-        let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
-        let power = bonds.accumulate(
-            &ZONE,
-            &Fields { x: &x_mid, v: &v, m: &m, rho: &rho_v },
-            Some(&Secant { dt, x_start: &x_start }),
-            &mut dv,
-            &fixed,
-        );
-        work -= power * dt;
-        x = x.iter().zip(&v).map(|(x, v)| x + v * dt).collect();
-        bonds.break_opened(&ZONE, &x);
-    }
+    let steps: Vec<Vec2> =
+        [-3e-9, 3e-9, 2e-9, 0.5e-9, 4e-9, 7e-9, 1e-9, 2e-8].iter().map(|d| Vec2::new(0.0, *d)).collect();
+    let (work, bonds) = drive(&ZONE, dp, &steps);
     let expected = ZONE.sigma0_pa * dp * ZONE.delta_c_m;
+    let work = *work.last().unwrap();
     assert!((work - expected).abs() < 1e-9 * expected, "work {work:e} J/m, σ0 ℓ δc = {expected:e}");
     assert_eq!(bonds.counts.broken, 1);
     assert_eq!(bonds.counts.active, 0);
+}
+
+/// Load to half of δc, unload to the closed state, press further, reload, and pull to failure.
+/// The old law was a reversible tether (traction σ0 whenever 0 < δ < δc, opening or closing): it
+/// gave back σ0 ℓ δc/2 on closing and took it again on reopening, so a bond could pump a particle
+/// back and forth. Now: unloading follows the secant to the origin (giving back half of what the
+/// load took, the elastic part of the zone), a closed bond stores nothing that pressing further
+/// could release, the reload retraces the same secant, and pulling apart from there still costs
+/// σ0 ℓ δc in all.
+#[test]
+fn cohesive_law_is_irreversible_over_a_load_unload_reload_cycle() {
+    let dp = 1e-6;
+    let dc = ZONE.delta_c_m;
+    let unit = ZONE.sigma0_pa * dp * dc;
+    let y = |d: f64| Vec2::new(0.0, d * dc);
+    let steps = [y(0.25), y(0.25), y(-0.25), y(-0.25), y(-0.3), y(0.3), y(0.2), y(0.25), y(0.25), y(0.3)];
+    let (work, bonds) = drive(&ZONE, dp, &steps);
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-9 * unit;
+    let w = |k: usize| work[k] / unit;
+    assert!(near(work[1], 0.5 * unit), "loading to δc/2 costs σ0 ℓ δc/2: {}", w(1));
+    assert!(near(work[3], 0.25 * unit), "unloading returns only the secant triangle: {}", w(3));
+    assert!(near(work[4], 0.25 * unit), "pressing a closed bond releases nothing: {}", w(4));
+    // The press moved the bonded contact distance (closest approach) 0.3 δc closer, so springing
+    // back from it reopens the bond along the secant: 0.3²/(2 · 0.5) more.
+    assert!(near(work[5], 0.34 * unit), "reopening from the closest approach follows the secant: {}", w(5));
+    assert!(near(work[6], 0.5 * unit), "reloading retraces the secant to its top: {}", w(6));
+    assert!(near(*work.last().unwrap(), unit), "pulling apart still costs σ0 ℓ δc: {}", w(work.len() - 1));
+    assert_eq!(bonds.counts.broken, 1);
+}
+
+/// A tangential slip at constant normal gap. The old bond measured its opening along the pair
+/// axis from the formation distance r0, so a slip s opened it by √(r0² + s²) − r0 and broke it at
+/// s = √(2 r0 δc) ≈ 1.4e-7 m here, whatever the shear strength. Now the slip opens it by β s:
+/// with β = 0.02 (slip limit δc/β = 5e-7 m), a slip of three times √(2 r0 δc) holds, having cost
+/// the law's σ0 ℓ β s, and a pure normal opening of δc still breaks it.
+#[test]
+fn tangential_slip_below_the_mixed_mode_limit_does_not_break_a_bond() {
+    let dp = 1e-6;
+    let zone = CohesiveZone { shear_ratio: 0.02, ..ZONE };
+    let old_limit = (2.0 * dp * zone.delta_c_m).sqrt();
+    let slip = 3.0 * old_limit;
+    assert!(slip < zone.delta_c_m / zone.shear_ratio);
+    let steps: Vec<Vec2> = (0..40).map(|_| Vec2::new(slip / 40.0, 0.0)).collect();
+    let (work, bonds) = drive(&zone, dp, &steps);
+    assert_eq!(bonds.counts.broken, 0, "slip of {slip:e} m broke the bond");
+    // Effective opening β s, all of it loading at σ0: work σ0 ℓ β s.
+    let expected = zone.sigma0_pa * dp * zone.shear_ratio * slip;
+    let w = *work.last().unwrap();
+    assert!((w - expected).abs() < 1e-6 * expected, "slip work {w:e}, expected {expected:e}");
+    let (_, bonds) = drive(&zone, dp, &[Vec2::new(0.0, 1.01 * zone.delta_c_m)]);
+    assert_eq!(bonds.counts.broken, 1, "a normal opening of δc breaks it");
 }
 
 /// Two touching copper blocks, the lower one held at its base, the upper one pulled away at

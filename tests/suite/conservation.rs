@@ -55,3 +55,48 @@ fn elastic_collision_conserves_momentum_and_energy_and_separates() {
         e1.kinetic_j_per_m / e0.kinetic_j_per_m
     );
 }
+
+/// The same collision frictionless and without artificial viscosity at the contact (plasticity
+/// off): the only force between the bodies is the contact penalty. The old contact (a pressure pair term over
+/// the kernel support, its work booked into e while the density never saw the other body) drained
+/// e below zero and pushed kinetic energy above its start. Now the ledgers show term by term that
+/// the work of the interface forces on the motion is what the contact stores (there is no contact
+/// heat without viscosity), that the contact holds nothing once the bodies have separated, that e
+/// stays ≥ 0 everywhere, and that kinetic + internal energy returns to KE0 within the integrator's
+/// error. Viscosity stays on inside the bodies: without it the grid-scale ringing of an inviscid
+/// elastic body integrates e and the elastic state apart by the midpoint rule's (ωΔt)³ per step
+/// (measured: e = −41 J/kg, −8e-3 of the specific initial kinetic energy, at C = 0.3; −1.9e-3
+/// at C = 0.1), a time-integration error that has nothing to do with the interface.
+#[test]
+fn frictionless_elastic_collision_stores_and_returns_contact_energy() {
+    let mut plan = common::plan("tests/fixtures/elastic-collision.toml", &[]);
+    plan.contact.as_mut().unwrap().viscosity = false;
+    let mut sim = coldspray::sph::Simulation::new(plan);
+    let e0 = diagnostics::energy(&sim);
+    let ke0 = e0.kinetic_j_per_m;
+    let (mut max_stored, mut max_ledger_gap): (f64, f64) = (0.0, 0.0);
+    while !sim.finished() {
+        sim.step().expect("the collision runs");
+        let e = diagnostics::energy(&sim);
+        max_stored = max_stored.max(e.contact_j_per_m);
+        // Work on the motion = −(stored + heat), to the integrator's error.
+        let gap = (e.interface_work_j_per_m + e.contact_j_per_m + e.contact_viscous_heat_j_per_m).abs() / ke0;
+        max_ledger_gap = max_ledger_gap.max(gap);
+    }
+    let e1 = diagnostics::energy(&sim);
+    eprintln!(
+        "frictionless collision: peak stored {:.3e} KE0, ledger gap {max_ledger_gap:.2e} KE0, final stored {:.2e} KE0, (KE+IE)/KE0 {:.5}, min e {:.3e} J/kg",
+        max_stored / ke0,
+        e1.contact_j_per_m / ke0,
+        (e1.kinetic_j_per_m + e1.internal_j_per_m) / ke0,
+        sim.invariants.min_internal_energy_j_per_kg
+    );
+    assert!(max_stored > 1e-3 * ke0, "the contact stored energy during the impact");
+    assert_eq!(e1.contact_viscous_heat_j_per_m, 0.0, "no viscosity, no contact heat");
+    assert!(max_ledger_gap < 2e-3, "interface work and stored energy disagree by {max_ledger_gap:e} KE0");
+    assert!(e1.contact_j_per_m < 1e-2 * ke0, "contact still holds {:e} KE0 after separation", e1.contact_j_per_m / ke0);
+    assert!(sim.invariants.min_internal_energy_j_per_kg >= 0.0, "e fell to {:e} J/kg", sim.invariants.min_internal_energy_j_per_kg);
+    let closing = (e1.kinetic_j_per_m + e1.internal_j_per_m - ke0).abs() / ke0;
+    assert!(closing < 5e-3, "KE + IE differs from KE0 by {closing:e} KE0");
+    assert!(sim.invariants.max_kinetic_energy_over_initial <= 1.0 + 1e-3);
+}

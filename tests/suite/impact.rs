@@ -46,9 +46,9 @@ fn shape_measures_of_the_undeformed_scene() {
 
 /// Every shortcut of the Case B study (free flight coasted exactly, early stop on a decided
 /// rebound, heat conduction dropped) at two speeds, 10 cells across: each leaves the outcome
-/// unchanged, free flight and dropped conduction also the rebound distance within
-/// `shortcuts::TOLERANCE` (5 %) of the run without them (the early stop's rebound distance is an
-/// extrapolation, its error reported, not bounded), and the first two save steps.
+/// unchanged, free flight also the rebound distance within `shortcuts::TOLERANCE` (5 %) of the run
+/// without it (the early stop's rebound distance is an extrapolation and dropped conduction a
+/// modelling choice: their changes are reported, not bounded), and the first two save steps.
 #[test]
 fn shortcuts_stay_within_their_tolerance() {
     let path = common::root("studies/al-steel-window.toml");

@@ -7,6 +7,7 @@ mod conservation;
 mod converge;
 mod fuzz;
 mod impact;
+mod invariants;
 mod kernel;
 mod material;
 mod neighbours;

@@ -71,10 +71,15 @@ fn diverging_run_stops_with_a_diagnosis() {
             assert!(body == "particle" || body == "substrate");
             assert!(!quantity.is_empty());
         }
+        // The invariants now catch such a run before its state turns non-finite; their
+        // diagnosis names the step and the broken quantity.
+        SimulationError::Invariant { step, invariant, .. } => {
+            assert!(*step > 0 && !invariant.is_empty());
+        }
         other => panic!("expected a divergence diagnosis, got {other}"),
     }
     let msg = err.to_string();
-    assert!(msg.contains("step") && msg.contains("particle") && msg.contains("body"), "{msg}");
+    assert!(msg.contains("step") && (msg.contains("particle") || msg.contains("invariant")), "{msg}");
 
     // With the default guard the same run stops earlier, on its energy budget.
     let mut sim = Simulation::new(common::plan(CASE_A, &["resolution.particles_per_diameter=8", "time.courant=8"]));
@@ -83,7 +88,10 @@ fn diverging_run_stops_with_a_diagnosis() {
             break e;
         }
     };
-    assert!(matches!(err, SimulationError::EnergyDrift { .. } | SimulationError::Diverged { .. }), "{err}");
+    assert!(
+        matches!(err, SimulationError::EnergyDrift { .. } | SimulationError::Diverged { .. } | SimulationError::Invariant { .. }),
+        "{err}"
+    );
 }
 
 /// Every study file runs a few steps.

@@ -1,46 +1,109 @@
 //! Dugdale–Barenblatt cohesive zone between bodies (Dugdale 1960; Barenblatt 1962; used for
-//! cold-spray adhesion by Manap, Okabe & Ogawa 2011):
+//! cold-spray adhesion by Manap, Okabe & Ogawa 2011), irreversible and mixed-mode:
 //! ```text
-//! traction t(δ) = σ0   for 0 < δ < δc,   0 otherwise;   broken for good once δ ≥ δc
+//! δ_n = (x_i − x_j)·n0 − g_min,   δ_t = |(x_i − x_j) − ((x_i − x_j)·n0) n0|
+//! δ_eff = √(⟨δ_n⟩² + β² δ_t²),   λ = δ_eff / δc,   λ_max = max over the bond's history of λ
+//! t(λ) = σ0            if λ ≥ λ_max and λ < 1      (loading: Dugdale's constant traction)
+//!        σ0 λ / λ_max  if λ < λ_max                (unloading and reloading: secant to the origin)
+//! broken for good once λ_max ≥ 1
+//! traction vector T = t(λ) ∂δ_eff/∂(x_i − x_j) = t (⟨δ_n⟩ n0 + β² δ_t t̂) / δ_eff
 //! ```
-//! so that opening a unit area of interface costs ∫ t dδ = σ0 δc (the work of adhesion).
+//! so that opening a unit area of interface to failure costs ∫ t dδ_eff = σ0 δc in any mode (the
+//! work of adhesion), and energy put into opening a bond is not given back by closing it: after a
+//! load to λ_max and an unload to the origin, σ0 δc λ_max/2 per unit area stays dissipated, and a
+//! reload retraces the secant before it loads again. Mode mixity follows Camacho & Ortiz (1996):
+//! the effective opening weighs slip by β (`CohesiveZone::shear_ratio`), so the shear strength is
+//! β σ0 and a pure slip fails at δc/β.
 //!
-//! Bonds. Each particle bonds to its nearest particle of another body once that one is in contact,
-//! `r_ij ≤ 1.5 d_ij` ([`super::CONTACT_RANGE`]; d_ij = (√(m_i/ρ_i) + √(m_j/ρ_j))/2 is the current
-//! particle spacing). Across an SPH interface the two surface layers settle about 1.1 d apart,
-//! pushed by the kernel-range contact pressure, while the next layer lies 2 d away or more: the
-//! range picks the surface layer and only it. The seed's "within 2h" would bond two or three layers
-//! at once and count the interface that many times over. The opening is measured from the distance
-//! at which the bond formed, δ = r_ij − r⁰_ij, because δc (~10 nm) is far below the particle
-//! spacing (~1 µm). A broken bond never forms again. Bond state is keyed by stable particle ids
-//! and lives here only; a plan without `cohesive_zone` has none.
+//! Kinematics. Each particle bonds to its nearest particle of another body once the two touch
+//! (r_ij ≤ d_ij, the pair's lattice spacing, where the contact penalty starts to act). The bond
+//! normal n0 is the pair axis at formation, and openings are measured from the bonded contact
+//! distance g_min, the closest normal approach (x_i − x_j)·n0 while bonded, so the zone loads as
+//! soon as a pressed pair moves apart (not after the ~0.4 d back to its formation distance), and a
+//! tangential slip at constant normal gap opens it linearly by β δ_t (not by the second-order
+//! change √(r0² + s²) − r0 of the pair distance). Bond state is keyed by stable particle ids and
+//! lives here only; a plan without `cohesive_zone` has none.
 //!
 //! Force. The traction acts on each particle's share of the interface, its spacing √(m/ρ) per
-//! metre of depth, split evenly over its active bonds; the pair force is the mean of the two
-//! sides, F_ij = σ0 (ℓ_i/n_i + ℓ_j/n_j)/2 along the pair axis, so momentum is conserved. In the
-//! predictor stage the traction is t(δ) at the current state. In the corrector stage, whose
-//! rates make the step, it is the secant traction over the step,
-//! [c(δ_end) − c(δ_start)] / (δ_end − δ_start) σ0 with c(δ) = clamp(δ, 0, δc) and δ_end from the
-//! start positions advanced with the midpoint velocities: the work the bond does over the step is
-//! then σ0 ℓ times the change of clamped opening exactly, even when a bond opens past δc within
-//! one step. The time step is also bounded so that no active bond opens by more than δc per step.
-//! The work done against bonds is kept in the energy budget (`adhesion_work`).
+//! metre of depth, divided among its bonds that carry traction in this stage (closed bonds carry
+//! nothing and take no share); the pair force is the mean of the two sides' shares. In the
+//! predictor stage the traction is t(λ) at the current state. In the corrector stage, whose rates
+//! make the step, its magnitude is set so that the work of the force over the step is exactly the
+//! law's work from the start opening to the predicted end opening (start positions advanced with
+//! the midpoint velocities), even when a bond crosses λ_max or δc within one step. The time step
+//! is bounded so that no active bond opens by more than δc per step. The work done against bonds
+//! is kept in the energy budget (`adhesion_work`).
 
-use super::CONTACT_RANGE;
 use crate::sph::neighbours::PairList;
 use crate::sph::plan::CohesiveZone;
 use crate::sph::tensor::Vec2;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 
+/// A pair touches when r_ij ≤ TOUCHING · d_ij: the penalty range, with room for the round-off
+/// of lattices laid exactly one spacing apart.
+const TOUCHING: f64 = 1.0 + 1e-9;
+
 /// One bond between particle ids `i < j`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bond {
     pub i: u32,
     pub j: u32,
-    /// Distance at which the bond formed (m).
-    pub r0: f64,
+    /// Bond normal n0: the unit pair axis (x_i − x_j)/r at formation.
+    pub normal: Vec2,
+    /// Closest normal approach (x_i − x_j)·n0 while bonded (m), from which δ_n is measured.
+    pub closest_m: f64,
+    /// Largest normalised effective opening λ reached so far (damage history, 0..1).
+    pub lambda_max: f64,
     pub broken: bool,
+}
+
+impl Bond {
+    /// Normal opening ⟨δ_n⟩ (m, ≥ 0) and tangential opening vector δ_t (m) at relative position d.
+    #[inline]
+    fn opening(&self, d: Vec2) -> (f64, Vec2) {
+        let along = d.dot(&self.normal);
+        ((along - self.closest_m).max(0.0), d - self.normal * along)
+    }
+}
+
+/// Effective opening δ_eff (m) and its gradient with respect to x_i − x_j (zero when closed).
+#[inline]
+fn effective(b: &Bond, zone: &CohesiveZone, d: Vec2) -> (f64, Vec2) {
+    let (dn, dt) = b.opening(d);
+    let beta2 = zone.shear_ratio * zone.shear_ratio;
+    let eff = (dn * dn + beta2 * dt.norm_squared()).sqrt();
+    if eff > 0.0 { (eff, (b.normal * dn + dt * beta2) / eff) } else { (0.0, Vec2::zeros()) }
+}
+
+/// Traction of the law over σ0 at normalised opening `lambda` with history `max`.
+#[inline]
+pub fn traction_over_sigma0(lambda: f64, max: f64) -> f64 {
+    if max >= 1.0 || lambda >= 1.0 {
+        0.0
+    } else if lambda >= max {
+        1.0
+    } else {
+        lambda / max
+    }
+}
+
+/// Work of the law over σ0 δc (per unit interface area) along a monotone path of the normalised
+/// opening from `a` to `b`, starting with history `max` ≥ `a`.
+pub fn work_over_sigma0_delta_c(a: f64, b: f64, max: f64) -> f64 {
+    if max >= 1.0 {
+        return 0.0;
+    }
+    if b >= a {
+        let secant_top = b.min(max);
+        let reload = if secant_top > a && max > 0.0 { (secant_top * secant_top - a * a) / (2.0 * max) } else { 0.0 };
+        let (lo, hi) = (a.max(max), b.min(1.0));
+        reload + (hi - lo).max(0.0)
+    } else if max > 0.0 {
+        -(a * a - b * b) / (2.0 * max)
+    } else {
+        0.0
+    }
 }
 
 /// Counts of bond events, for summaries.
@@ -56,9 +119,13 @@ pub struct BondCounts {
 pub struct Bonds {
     pub bonds: Vec<Bond>,
     known: HashSet<(u32, u32)>,
-    /// Active bonds per particle.
+    /// Active (unbroken) bonds per particle.
     pub count: Vec<u32>,
     pub counts: BondCounts,
+    /// Scratch of one stage: bonds carrying traction per particle, and each bond's traction over
+    /// σ0 and direction.
+    carrying: Vec<u32>,
+    stage: Vec<(f64, Vec2)>,
 }
 
 /// Fields the bond loop reads.
@@ -75,31 +142,26 @@ pub struct Secant<'a> {
     pub x_start: &'a [Vec2],
 }
 
-#[inline]
-fn clamp_opening(delta: f64, delta_c: f64) -> f64 {
-    delta.clamp(0.0, delta_c)
-}
-
 impl Bonds {
     pub fn new(n: usize) -> Self {
-        Bonds { count: vec![0; n], ..Default::default() }
+        Bonds { count: vec![0; n], carrying: vec![0; n], ..Default::default() }
     }
 
-    /// Form bonds for particles now in contact: each particle bonds to its nearest particle of
-    /// another body when that one lies within the contact range (ascending i: deterministic).
-    pub fn form(&mut self, cross: &PairList, f: &Fields) {
-        let n = f.x.len();
-        for i in 0..n {
+    /// Form bonds for particles now touching: each particle bonds to its nearest particle of
+    /// another body when that one lies within their lattice spacing (`spacing_m` per particle;
+    /// ascending i: deterministic).
+    pub fn form(&mut self, cross: &PairList, x: &[Vec2], spacing_m: &[f64]) {
+        for i in 0..x.len() {
             let nearest = cross
                 .range(i)
                 .map(|k| cross.j[k] as usize)
-                .map(|j| (j, (f.x[i] - f.x[j]).norm()))
+                .map(|j| (j, (x[i] - x[j]).norm()))
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
             let Some((j, r)) = nearest else { continue };
-            let d = super::contact_distance(f.m, f.rho, i, j);
             let key = (i.min(j) as u32, i.max(j) as u32);
-            if r <= CONTACT_RANGE * d && self.known.insert(key) {
-                self.bonds.push(Bond { i: key.0, j: key.1, r0: r, broken: false });
+            if r > 0.0 && r <= TOUCHING * 0.5 * (spacing_m[i] + spacing_m[j]) && self.known.insert(key) {
+                let d = x[key.0 as usize] - x[key.1 as usize];
+                self.bonds.push(Bond { i: key.0, j: key.1, normal: d / r, closest_m: r, lambda_max: 0.0, broken: false });
                 self.count[i] += 1;
                 self.count[j] += 1;
                 self.counts.formed += 1;
@@ -110,48 +172,59 @@ impl Bonds {
 
     /// Add bond forces to `dv_dt`; returns the power of the bond forces (W per metre of depth).
     pub fn accumulate(
-        &self,
+        &mut self,
         zone: &CohesiveZone,
         f: &Fields,
         secant: Option<&Secant>,
         dv_dt: &mut [Vec2],
         fixed: &[bool],
     ) -> f64 {
-        let mut power = 0.0;
-        for b in self.bonds.iter().filter(|b| !b.broken) {
+        self.stage.clear();
+        for b in &self.bonds {
+            self.carrying[b.i as usize] = 0;
+            self.carrying[b.j as usize] = 0;
+        }
+        for b in &self.bonds {
             let (i, j) = (b.i as usize, b.j as usize);
-            let r_ij = f.x[i] - f.x[j];
-            let r = r_ij.norm();
-            if r <= 0.0 {
-                continue;
-            }
-            let fraction = match secant {
-                None => {
-                    let delta = r - b.r0;
-                    if delta > 0.0 && delta < zone.delta_c_m { 1.0 } else { 0.0 }
-                }
-                Some(s) => {
-                    let x0 = s.x_start[i] - s.x_start[j];
-                    let delta_start = x0.norm() - b.r0;
-                    let delta_end = (x0 + (f.v[i] - f.v[j]) * s.dt).norm() - b.r0;
-                    let change = clamp_opening(delta_end, zone.delta_c_m) - clamp_opening(delta_start, zone.delta_c_m);
-                    if (delta_end - delta_start).abs() > 1e-6 * zone.delta_c_m {
-                        change / (delta_end - delta_start)
-                    } else if delta_start > 0.0 && delta_start < zone.delta_c_m {
-                        1.0
-                    } else {
-                        0.0
+            let mut entry = (0.0, Vec2::zeros());
+            if !b.broken {
+                let (eff, dir) = effective(b, zone, f.x[i] - f.x[j]);
+                entry = match secant {
+                    None => (if eff > 0.0 { traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max) } else { 0.0 }, dir),
+                    Some(s) => {
+                        let d0 = s.x_start[i] - s.x_start[j];
+                        let step = (f.v[i] - f.v[j]) * s.dt;
+                        let (a, _) = effective(b, zone, d0);
+                        let (e, dir_end) = effective(b, zone, d0 + step);
+                        let dir = if eff > 0.0 { dir } else { dir_end };
+                        let work = work_over_sigma0_delta_c(a / zone.delta_c_m, e / zone.delta_c_m, b.lambda_max);
+                        let q = dir.dot(&step);
+                        let fraction = if q.abs() > 1e-9 * zone.delta_c_m {
+                            (work * zone.delta_c_m / q).clamp(0.0, 1.0)
+                        } else if eff > 0.0 {
+                            traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max)
+                        } else {
+                            0.0
+                        };
+                        (fraction, dir)
                     }
+                };
+                if entry.0 > 0.0 {
+                    self.carrying[i] += 1;
+                    self.carrying[j] += 1;
                 }
-            };
+            }
+            self.stage.push(entry);
+        }
+        let mut power = 0.0;
+        for (b, &(fraction, dir)) in self.bonds.iter().zip(&self.stage) {
             if fraction == 0.0 {
                 continue;
             }
-            let share_i = (f.m[i] / f.rho[i]).sqrt() / self.count[i] as f64;
-            let share_j = (f.m[j] / f.rho[j]).sqrt() / self.count[j] as f64;
-            let magnitude = fraction * zone.sigma0_pa * 0.5 * (share_i + share_j);
-            // Pull i towards j and j towards i.
-            let force_on_i = r_ij * (-magnitude / r);
+            let (i, j) = (b.i as usize, b.j as usize);
+            let share_i = (f.m[i] / f.rho[i]).sqrt() / self.carrying[i] as f64;
+            let share_j = (f.m[j] / f.rho[j]).sqrt() / self.carrying[j] as f64;
+            let force_on_i = dir * (-fraction * zone.sigma0_pa * 0.5 * (share_i + share_j));
             if !fixed[i] {
                 dv_dt[i] += force_on_i / f.m[i];
             }
@@ -163,11 +236,16 @@ impl Bonds {
         power
     }
 
-    /// Break every bond opened to δc or more (call after a step, on the new state).
-    pub fn break_opened(&mut self, zone: &CohesiveZone, x: &[Vec2]) {
+    /// Commit the new state of a step: update each active bond's closest approach and damage
+    /// history, and break every bond whose history reached δc.
+    pub fn commit(&mut self, zone: &CohesiveZone, x: &[Vec2]) {
         for b in self.bonds.iter_mut().filter(|b| !b.broken) {
             let (i, j) = (b.i as usize, b.j as usize);
-            if (x[i] - x[j]).norm() - b.r0 >= zone.delta_c_m {
+            let d = x[i] - x[j];
+            b.closest_m = b.closest_m.min(d.dot(&b.normal));
+            let (eff, _) = effective(b, zone, d);
+            b.lambda_max = b.lambda_max.max(eff / zone.delta_c_m);
+            if b.lambda_max >= 1.0 {
                 b.broken = true;
                 self.count[i] -= 1;
                 self.count[j] -= 1;
@@ -177,16 +255,17 @@ impl Bonds {
         }
     }
 
-    /// Largest opening rate dδ/dt (m/s) of an active bond that is open or opening (0 if none).
-    pub fn max_opening_rate(&self, x: &[Vec2], v: &[Vec2]) -> f64 {
+    /// Upper bound of the rate of effective opening dδ_eff/dt (m/s) over active bonds (0 if none):
+    /// the separating normal velocity plus β times the slip velocity.
+    pub fn max_opening_rate(&self, zone: &CohesiveZone, v: &[Vec2]) -> f64 {
         self.bonds
             .iter()
             .filter(|b| !b.broken)
             .map(|b| {
                 let (i, j) = (b.i as usize, b.j as usize);
-                let r_ij = x[i] - x[j];
-                let r = r_ij.norm();
-                if r > 0.0 { (r_ij.dot(&(v[i] - v[j])) / r).max(0.0) } else { 0.0 }
+                let v_ij = v[i] - v[j];
+                let vn = v_ij.dot(&b.normal);
+                vn.max(0.0) + zone.shear_ratio * (v_ij - b.normal * vn).norm()
             })
             .fold(0.0, f64::max)
     }

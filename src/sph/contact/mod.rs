@@ -1,36 +1,46 @@
-//! Contact between bodies: compression only, never tension.
+//! Contact between bodies: a conservative penalty on the gap, compression only.
 //!
 //! The seed paper lets particles of one body act as SPH neighbours of the other. Done naively the
-//! bodies weld (the interface carries tension) and nothing can rebound. Here a cross-body pair
-//! (i in one body, j in another) carries three things, all along the pair axis, all repulsive:
+//! bodies weld (tension across the interface), and done as a pressure pair term over the kernel
+//! support whose work is booked into e while the density never sees the other body, the interface
+//! becomes an energy source (measured on the old contact: −1.4 to −2.4 KE0 drained from e,
+//! kinetic energy above its initial value after contact). Here the bodies meet only through a
+//! penalty potential on the gap of each cross-body pair, in the spirit of the pair contact of
+//! Campbell, Vignjevic & Libersky (2000) and LAMMPS-SMD's particle contact, with its energy in
+//! its own ledger:
 //! ```text
-//! 1. pressure:  dv_i/dt −= m_j (p_i⁺/ρ_i² + p_j⁺/ρ_j²) ∇_i W_ij,     p⁺ = max(p, 0)
-//! 2. viscosity: dv_i/dt −= m_j Π_ij ∇_i W_ij   for overlapping pairs, r_ij < d_ij (Monaghan, when on)
-//! 3. overlap:   F_ij = M*_ij (d_ij − r_ij)⁺ r̂_ij   (N per metre of depth, on i; −F_ij on j)
-//!               d_ij = (√(m_i/ρ_i) + √(m_j/ρ_j))/2,   M*_ij = 2 M_i M_j/(M_i + M_j),  M = ρ c²
+//! φ_ij(r) = ½ k_ij (d_ij − r)²  for r < d_ij, else 0        (J per metre of depth)
+//! F_ij    = k_ij (d_ij − r)⁺ r̂_ij  on i, −F_ij on j
+//! d_ij    = (Δp_i + Δp_j)/2,   k_ij = 2 M_i M_j / (M_i + M_j),   M = ρ0 c_L0² = K + 4G/3
 //! ```
-//! (1) transmits the compressive pressure of both bodies across the interface, so a compressed
-//! contact is in equilibrium exactly as inside one body; (2) damps the approach of overlapping
-//! pairs in the first instants, before either body is compressed. It is limited to overlapping
-//! pairs because viscosity acts only on approaching pairs: over the whole kernel support, material
-//! sliding along the interface (jetting) would feel the approaching half of its cross pairs and
-//! not the receding half, a net lift that floats the splat on a viscous cushion (seen in Al at
-//! 900 m/s before this limit). (3) forbids interpenetration: d_ij is the current
-//! particle spacing (area per particle in 2D, so it follows compression), M is the longitudinal
-//! modulus from each particle's own sound speed (contact is close to uniaxial strain) and the two
-//! halves act in series. No constant is tuned: every factor is a material property or the
-//! lattice. Shear is not transmitted (frictionless contact). The velocity gradient and density
-//! rate stay within each body. (1) and (2) enter the energy equation like their same-body
-//! counterparts; the work of (3) is returned by `contact_power` and kept in the energy budget as
-//! stored contact energy. Adhesion (tension through bonds) is the cohesive zone's job.
-//! Active when the plan has two bodies or more.
+//! d_ij is the pair's lattice spacing and M the reference longitudinal modulus of each body
+//! (contact is close to uniaxial strain; the two halves act in series): both are constants, so
+//! the force is the gradient of φ and the contact is conservative. The interface therefore carries
+//! exactly the normal traction that the bodies push on it with (−p + s_nn of the surface
+//! particles, since their own momentum equation holds the full stress), nothing in tension, and
+//! no shear (frictionless). At the impact pressures of cold spray (≤ 30 GPa against M ≈ 2e11 Pa)
+//! the overlap stays below ~15 % of a spacing. The velocity gradient and density rate stay within
+//! each body: the work of the contact goes into motion and φ, never into e.
+//!
+//! With artificial viscosity on (`Contact::viscosity`), overlapping pairs (r < d_ij) also carry
+//! Monaghan's viscous pair pressure, which damps the approach in the first instants; its work is
+//! heat, added to e and to the viscous ledger like its same-body counterpart. It is limited to
+//! overlapping pairs because viscosity acts only on approaching pairs: over the whole support,
+//! material sliding along the interface (jetting) would feel the approaching half of its pairs and
+//! not the receding half, a net lift that floats the splat (seen in Al at 900 m/s).
+//!
+//! Ledgers: φ summed over pairs is the stored contact energy (a function of the state, back to 0
+//! once the bodies separate); the power of all interface forces on the motion is returned per
+//! particle so the integrator can show, term by term, that work on motion = −(Δφ + heat).
+//! Adhesion (tension through bonds) is the cohesive zone's job. Active when the plan has two
+//! bodies or more.
 
 pub mod cohesive_zone;
 
-/// Two particles of different bodies are in contact when r_ij ≤ CONTACT_RANGE · d_ij, with d_ij
-/// the current particle spacing of the pair (see [`contact_distance`]). Between the surface
-/// layers' settled distance (~1.1 d, set by the kernel-range contact pressure) and the next
-/// layer (≥ 2 d).
+/// Two particles of different bodies count as in contact for the observables (contact surface,
+/// contact length) when r_ij ≤ CONTACT_RANGE · d_ij with d_ij their current spacing (see
+/// [`contact_distance`]): the penalty holds the surface layers at or just inside one spacing, the
+/// next layer lies two spacings away or more.
 pub const CONTACT_RANGE: f64 = 1.5;
 
 /// Current particle spacing of a pair, d_ij = (√(m_i/ρ_i) + √(m_j/ρ_j))/2 (m): the area per
@@ -40,10 +50,38 @@ pub fn contact_distance(m: &[f64], rho: &[f64], i: usize, j: usize) -> f64 {
     0.5 * ((m[i] / rho[i]).sqrt() + (m[j] / rho[j]).sqrt())
 }
 
+use crate::sph::body::Particles;
 use crate::sph::neighbours::{PairKernel, PairList};
 use crate::sph::tensor::Vec2;
 use crate::sph::terms::artificial_viscosity::PairViscosity;
 use rayon::prelude::*;
+
+/// Per-particle constants of the penalty: lattice spacing Δp (m) and reference longitudinal
+/// modulus M = ρ0 c_L0² (Pa). Allocated only when the plan has contact.
+#[derive(Clone, Debug, Default)]
+pub struct Constants {
+    pub spacing_m: Vec<f64>,
+    pub modulus_pa: Vec<f64>,
+}
+
+impl Constants {
+    pub fn new(particles: &Particles) -> Self {
+        let mut c = Constants::default();
+        for b in &particles.bodies {
+            let m = b.material.reference_density() * b.material.longitudinal_wave_speed().powi(2);
+            c.spacing_m.extend(std::iter::repeat_n(b.spacing_m, b.range.len()));
+            c.modulus_pa.extend(std::iter::repeat_n(m, b.range.len()));
+        }
+        c
+    }
+
+    /// Penalty range d_ij (m) and stiffness k_ij (Pa) of a pair.
+    #[inline]
+    pub fn pair(&self, i: usize, j: usize) -> (f64, f64) {
+        let (mi, mj) = (self.modulus_pa[i], self.modulus_pa[j]);
+        (0.5 * (self.spacing_m[i] + self.spacing_m[j]), 2.0 * mi * mj / (mi + mj))
+    }
+}
 
 /// Read-only fields for the contact loop.
 pub struct Fields<'a> {
@@ -51,65 +89,77 @@ pub struct Fields<'a> {
     pub v: &'a [Vec2],
     pub m: &'a [f64],
     pub rho: &'a [f64],
-    pub p: &'a [f64],
     pub c: &'a [f64],
 }
 
-/// Add the contact rates to `dv_dt` and `de_dt`; writes each particle's viscous heating into
-/// `av_heating` (added) and the overlap-force power F_i · v_i (W/m) into `spring_power`.
-#[allow(clippy::too_many_arguments)]
-pub fn accumulate<V: PairViscosity>(
-    list: &PairList,
-    kern: &PairKernel,
-    f: &Fields,
-    visc: &V,
-    dv_dt: &mut [Vec2],
-    de_dt: &mut [f64],
-    av_heating: &mut [f64],
-    spring_power: &mut [f64],
-) {
-    dv_dt
+/// Outputs of the contact loop, per particle.
+pub struct Rates<'a> {
+    /// Acceleration (added), m/s².
+    pub dv_dt: &'a mut [Vec2],
+    /// Specific internal energy rate (added): the viscous heating of overlapping pairs, W/kg.
+    pub de_dt: &'a mut [f64],
+    /// Viscous heating (added), W/kg.
+    pub av_heating: &'a mut [f64],
+    /// Power of all interface forces on the motion of particle i, m_i a_i^contact · v_i (W/m;
+    /// written, not added).
+    pub interface_power: &'a mut [f64],
+    /// The contact's viscous heating of particle i alone (W/kg; written, not added).
+    pub interface_heating: &'a mut [f64],
+}
+
+/// Add the contact rates of every particle.
+pub fn accumulate<V: PairViscosity>(list: &PairList, kern: &PairKernel, f: &Fields, k: &Constants, visc: &V, out: Rates) {
+    out.dv_dt
         .par_iter_mut()
-        .zip(de_dt.par_iter_mut())
-        .zip(av_heating.par_iter_mut())
-        .zip(spring_power.par_iter_mut())
+        .zip(out.de_dt.par_iter_mut())
+        .zip(out.av_heating.par_iter_mut())
+        .zip(out.interface_power.par_iter_mut())
+        .zip(out.interface_heating.par_iter_mut())
         .enumerate()
-        .for_each(|(i, (((dv, de), heat), sp))| {
-            let range = list.range(i);
-            if range.is_empty() {
-                *sp = 0.0;
-                return;
-            }
-            let p_i = f.p[i].max(0.0) / (f.rho[i] * f.rho[i]);
-            let d_i = (f.m[i] / f.rho[i]).sqrt();
-            let mod_i = f.rho[i] * f.c[i] * f.c[i];
-            let (mut acc, mut power, mut av, mut force) = (Vec2::zeros(), 0.0, 0.0, Vec2::zeros());
-            for k in range {
-                let j = list.j[k] as usize;
-                let g = kern.grad_w[k];
+        .for_each(|(i, ((((dv, de), heat), power), own_heat))| {
+            let (mut force, mut acc, mut av) = (Vec2::zeros(), Vec2::zeros(), 0.0);
+            for n in list.range(i) {
+                let j = list.j[n] as usize;
                 let r_ij = f.x[i] - f.x[j];
-                let v_ij = f.v[i] - f.v[j];
                 let r = r_ij.norm();
-                let d_ij = 0.5 * (d_i + (f.m[j] / f.rho[j]).sqrt());
-                let overlapping = r < d_ij && r > 0.0;
-                let pi = if overlapping {
-                    visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]))
-                } else {
-                    0.0
-                };
-                let q = p_i + f.p[j].max(0.0) / (f.rho[j] * f.rho[j]) + pi;
-                acc -= g * (f.m[j] * q);
-                power += 0.5 * f.m[j] * q * v_ij.dot(&g);
-                av += 0.5 * f.m[j] * pi * v_ij.dot(&g);
-                if overlapping {
-                    let mod_j = f.rho[j] * f.c[j] * f.c[j];
-                    let stiffness = 2.0 * mod_i * mod_j / (mod_i + mod_j);
-                    force += r_ij * (stiffness * (d_ij - r) / r);
+                let (d_ij, k_ij) = k.pair(i, j);
+                if r >= d_ij || r <= 0.0 {
+                    continue;
+                }
+                force += r_ij * (k_ij * (d_ij - r) / r);
+                let v_ij = f.v[i] - f.v[j];
+                let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
+                if pi != 0.0 {
+                    let g = kern.grad_w[n];
+                    acc -= g * (f.m[j] * pi);
+                    av += 0.5 * f.m[j] * pi * v_ij.dot(&g);
                 }
             }
-            *dv += acc + force / f.m[i];
-            *de += power;
+            let a = acc + force / f.m[i];
+            *dv += a;
+            *de += av;
             *heat += av;
-            *sp = force.dot(&f.v[i]);
+            *power = f.m[i] * a.dot(&f.v[i]);
+            *own_heat = av;
         });
+}
+
+/// Energy stored in the penalty, Σ over pairs of ½ k_ij (d_ij − r)²⁺ (J per metre of depth), each
+/// pair once, in index order (bit-identical at any thread count).
+pub fn stored_energy(list: &PairList, x: &[Vec2], k: &Constants) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..list.particles() {
+        for n in list.range(i) {
+            let j = list.j[n] as usize;
+            if j <= i {
+                continue;
+            }
+            let (d_ij, k_ij) = k.pair(i, j);
+            let gap = d_ij - (x[i] - x[j]).norm();
+            if gap > 0.0 {
+                sum += 0.5 * k_ij * gap * gap;
+            }
+        }
+    }
+    sum
 }

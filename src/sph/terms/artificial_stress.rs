@@ -1,24 +1,31 @@
 //! Artificial stress against the tensile instability (Monaghan 2000; Gray, Monaghan & Swift 2001,
-//! §4):
+//! §4), acting only where particles clump:
 //! ```text
 //! R_i' = −ε σ_i' / ρ_i²  for each principal stress σ_i' > 0 (tension), else 0; R_i = rotate back,
-//! momentum pair term gains (R_i + R_j) f_ij^n,   f_ij = W(r_ij) / W(Δp)
+//! momentum pair term gains (R_i + R_j) F_ij,
+//! F_ij = (W(r_ij) / W̄_ij)^n − 1  where W(r_ij) > W̄_ij (the pair is closer than its spacing), else 0
+//! W̄_ij = (W(d_i) + W(d_j)) / 2,   d_i = √(m_i/ρ_i)  (the particle's current spacing)
 //! ```
-//! with ε ≈ 0.3 and n = 4 (Gray et al.). The repulsion grows only when particles in tension clump
-//! closer than the lattice spacing. It is added to the energy sum as well, so energy stays
-//! conserved. Same-body pairs only: across bodies no tension is carried at all. Active when the plan
-//! has `artificial_stress`; otherwise the momentum loop is instantiated with [`Off`].
+//! with ε ≈ 0.3 and n = 4 (Gray et al.). Gray et al.'s f^n = (W(r)/W(Δp))^n is ≈ 1 for every
+//! nearest neighbour of an undisturbed lattice, so the repulsion acted on every particle in
+//! tension (96 % of them in a 300 m/s Al impact) and changed the restitution by 70 % between
+//! ε = 0 and 0.3. Subtracting the lattice value and measuring from the current spacing makes the
+//! term vanish on the unclumped lattice at any compression, continuously, and grow only as a pair
+//! closes in under tension, which is where the instability acts. It is added to the energy sum as
+//! a symmetric pair term, so energy stays conserved. Same-body pairs only: across bodies no
+//! tension is carried at all. Active when the plan has `artificial_stress`; otherwise the momentum
+//! loop is instantiated with [`Off`].
 //!
-//! Diagnostic: `max_ratio` in the run counters reports the largest |R| ρ² / max(|σ|) seen, so a
-//! report can say whether the correction mattered.
+//! Diagnostic: `max_tensile_fraction` in the run counters is the largest fraction of particles in
+//! principal tension in a stage (those on which the term can act if they clump).
 
+use crate::sph::kernel::CubicSpline;
 use crate::sph::tensor::Sym2;
 use rayon::prelude::*;
 
 /// A tensile-instability correction for one body's same-body pairs.
 pub trait TensileCorrection: Sync {
-    /// The artificial-stress term (R_i + R_j) f^n for kernel value `w_ij` (m²/s² per kg/m³…,
-    /// the same units as σ/ρ²).
+    /// The artificial-stress term (R_i + R_j) F_ij for kernel value `w_ij` (the units of σ/ρ²).
     fn term(&self, i: usize, j: usize, w_ij: f64) -> Sym2;
 }
 
@@ -32,29 +39,44 @@ impl TensileCorrection for Off {
     }
 }
 
-/// Monaghan–Gray artificial stress with per-particle `r` and the body's 1/W(Δp).
+/// Monaghan–Gray artificial stress with per-particle `r` and W(d_i) at the current spacing.
 pub struct Monaghan<'a> {
     pub r: &'a [Sym2],
-    pub inv_w_dp: f64,
+    pub w_spacing: &'a [f64],
     pub exponent: i32,
 }
 
 impl TensileCorrection for Monaghan<'_> {
     #[inline(always)]
     fn term(&self, i: usize, j: usize, w_ij: f64) -> Sym2 {
-        let f = (w_ij * self.inv_w_dp).powi(self.exponent);
-        (self.r[i] + self.r[j]) * f
+        let ratio = 2.0 * w_ij / (self.w_spacing[i] + self.w_spacing[j]);
+        if ratio <= 1.0 || (self.r[i] == Sym2::ZERO && self.r[j] == Sym2::ZERO) {
+            return Sym2::ZERO;
+        }
+        (self.r[i] + self.r[j]) * (ratio.powi(self.exponent) - 1.0)
     }
 }
 
-/// Per-particle artificial stress R_i from total stress σ = −p I + s (written into `r`).
-pub fn compute(epsilon: f64, p: &[f64], s: &[Sym2], rho: &[f64], r: &mut [Sym2]) {
-    r.par_iter_mut().enumerate().for_each(|(i, r_i)| {
+/// Per-particle artificial stress R_i from total stress σ = −p I + s (written into `r`) and the
+/// kernel value at the current spacing √(m_i/ρ_i) (into `w_spacing`).
+#[allow(clippy::too_many_arguments)]
+pub fn compute(
+    epsilon: f64,
+    kernel: &CubicSpline,
+    p: &[f64],
+    s: &[Sym2],
+    m: &[f64],
+    rho: &[f64],
+    r: &mut [Sym2],
+    w_spacing: &mut [f64],
+) {
+    r.par_iter_mut().zip(w_spacing.par_iter_mut()).enumerate().for_each(|(i, (r_i, w_i))| {
         let sigma = s[i] + Sym2::iso(-p[i]);
         let (a, b, theta) = sigma.principal();
         let scale = -epsilon / (rho[i] * rho[i]);
         let ra = if a > 0.0 { scale * a } else { 0.0 };
         let rb = if b > 0.0 { scale * b } else { 0.0 };
         *r_i = if ra == 0.0 && rb == 0.0 { Sym2::ZERO } else { Sym2::from_principal(ra, rb, theta) };
+        *w_i = kernel.w((m[i] / rho[i]).sqrt());
     });
 }

@@ -2,7 +2,9 @@
 //! ```text
 //! ρ_i c_p,i dT_i/dt = Σ_j (m_j/ρ_j) (4 k_i k_j / (k_i + k_j)) (T_i − T_j) r_ij·∇_i W_ij / (r_ij² + η² h²)
 //! ```
-//! over same-body and cross-body pairs (heat crosses a contact). The harmonic mean of k keeps the
+//! over same-body pairs and, across bodies, over touching pairs only (r_ij below the pair's lattice
+//! spacing, the range of the contact penalty): heat crosses where the bodies touch, not a gap of
+//! up to 2h, so a rebounded particle stops exchanging heat once it has lifted off. The harmonic mean of k keeps the
 //! flux continuous across a jump in conductivity. The pair sum is antisymmetric in (i, j) up to
 //! the prefactor, so Σ m_i c_p,i T_i is conserved. Active when the plan's `thermal.conduction` is
 //! on; otherwise no pass runs and no conductivity array exists.
@@ -23,7 +25,8 @@ pub struct Conductivity {
 /// Singularity guard η² in units of h².
 const ETA_SQ: f64 = 0.01;
 
-/// Add the conduction rate of every particle to `dtemp_dt` (K/s), over one pair list.
+/// Add the conduction rate of every particle to `dtemp_dt` (K/s), over one pair list; with
+/// `touching` (the lattice spacing per particle), only pairs closer than their mean spacing.
 #[allow(clippy::too_many_arguments)]
 pub fn accumulate(
     list: &PairList,
@@ -34,6 +37,7 @@ pub fn accumulate(
     temperature: &[f64],
     cond: &Conductivity,
     h: f64,
+    touching: Option<&[f64]>,
     dtemp_dt: &mut [f64],
 ) {
     let eta2 = ETA_SQ * h * h;
@@ -42,6 +46,11 @@ pub fn accumulate(
         for k in list.range(i) {
             let j = list.j[k] as usize;
             let r_ij = x[i] - x[j];
+            if let Some(spacing) = touching
+                && r_ij.norm() >= 0.5 * (spacing[i] + spacing[j])
+            {
+                continue;
+            }
             let k_sum = cond.k[i] + cond.k[j];
             let k_ij = if k_sum > 0.0 { 4.0 * cond.k[i] * cond.k[j] / k_sum } else { 0.0 };
             sum += m[j] / rho[j] * k_ij * (temperature[i] - temperature[j]) * r_ij.dot(&kern.grad_w[k])

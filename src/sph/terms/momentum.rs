@@ -1,20 +1,27 @@
-//! Momentum and energy equations within one body (Gray, Monaghan & Swift 2001, eqs. 2.3–2.4; the
-//! symmetric form of Monaghan 1992):
+//! Momentum and energy equations within one body, with the corrected kernel gradient of
+//! `velocity_gradient` in both (Bonet & Lok 1999, the variationally consistent pair of the
+//! corrected gradient):
 //! ```text
-//! dv_i/dt = Σ_j m_j A_ij · ∇_i W_ij,
-//! de_i/dt = −½ Σ_j m_j v_ij · A_ij · ∇_i W_ij,
-//! A_ij    = σ_i/ρ_i² + σ_j/ρ_j² − Π_ij I + (R_i + R_j) f_ij^n,   σ = −p I + s
+//! dv_i/dt = (1/ρ_i) Σ_j V_j (σ_i B_i⁻ᵀ + σ_j B_j⁻ᵀ) ∇_i W_ij  +  Σ_j m_j P_ij ∇_i W_ij
+//! de_i/dt = σ_i : L_i / ρ_i                                   −  ½ Σ_j m_j v_ij · P_ij ∇_i W_ij
+//! L_i     = Σ_j V_j (v_j − v_i) ⊗ B_i⁻ᵀ ∇_i W_ij,   V_j = m_j/ρ_j,   σ = −p I + s
+//! P_ij    = −Π_ij I + (R_i + R_j) F_ij                 (viscosity, artificial stress: pair terms)
 //! ```
-//! A_ij is symmetric in i and j and ∇_i W_ij = −∇_j W_ji, so linear momentum is conserved to
-//! round-off and the sum of kinetic and internal energy is conserved by the semi-discrete
-//! equations (Randles & Libersky's difference form (σ_j − σ_i)/(ρ_i ρ_j) pairs with kernel
-//! normalisation but conserves neither exactly, so it is not offered). Same-body pairs only; bodies
-//! interact through `contact`. Always active.
+//! The stress part is the one momentum equation whose power is exactly −Σ m_i σ_i:L_i/ρ_i, so the
+//! energy equation uses the same velocity gradient as density (`continuity`), the stress rate and
+//! the plastic return: Σ (m_i v_i·dv_i/dt + m_i de_i/dt) = 0 term by term (swap i and j in the
+//! double sum; ∇_i W_ij = −∇_j W_ji). It conserves linear momentum to round-off (antisymmetric in
+//! i, j). Without the correction (B = I) it is the ρ_i ρ_j form σ_i + σ_j. The pair terms P_ij are
+//! symmetric and split their work evenly (Monaghan 1992); the viscous part is heat, added to e.
+//! The artificial-stress part is not physical work on the material, so it does not enter e: its
+//! share ½ Σ_j m_j v_ij·(R_i + R_j) F_ij ∇W goes to its own ledger (booked into e it drained
+//! 2.6 % of KE0 from e in Al at 700 m/s, 10 cells, and left e below the dissipation it holds).
+//! Same-body pairs only; bodies interact through `contact`. Always active.
 
 use super::artificial_stress::TensileCorrection;
 use super::artificial_viscosity::PairViscosity;
 use crate::sph::neighbours::{PairKernel, PairList};
-use crate::sph::tensor::{Sym2, Vec2};
+use crate::sph::tensor::{Mat2, Vec2};
 use rayon::prelude::*;
 
 /// Read-only particle fields the pair loop needs.
@@ -24,8 +31,10 @@ pub struct Fields<'a> {
     pub m: &'a [f64],
     pub rho: &'a [f64],
     pub c: &'a [f64],
-    /// σ_i / ρ_i² per particle (m²/s² · m³/kg… the units of p/ρ²).
-    pub sigma_over_rho2: &'a [Sym2],
+    /// σ_i B_i⁻ᵀ per particle (Pa): the stress acting through the corrected gradient.
+    pub corrected_stress: &'a [Mat2],
+    /// Stress power σ_i : L_i / ρ_i per particle (W/kg).
+    pub stress_power: &'a [f64],
 }
 
 /// Outputs of the pair loop for a range of particles.
@@ -34,6 +43,9 @@ pub struct Rates<'a> {
     pub de_dt: &'a mut [f64],
     /// Viscous heating ½ Σ_j m_j Π_ij v_ij·∇W (W/kg), part of de_dt.
     pub av_heating: &'a mut [f64],
+    /// Power absorbed by the artificial-stress pair forces, −½ Σ_j m_j v_ij·(R_i + R_j) F_ij ∇W
+    /// (W/kg; not part of de_dt); present when the term is on.
+    pub tensile_power: Option<&'a mut [f64]>,
 }
 
 /// Accumulate the same-body momentum and energy rates of the particles `first..first + len`.
@@ -46,25 +58,34 @@ pub fn compute<V: PairViscosity, T: TensileCorrection>(
     tensile: &T,
     out: Rates,
 ) {
-    out.dv_dt.par_iter_mut().zip(out.de_dt.par_iter_mut()).zip(out.av_heating.par_iter_mut()).enumerate().for_each(
-        |(local, ((dv, de), heat))| {
-            let i = first + local;
-            let (mut acc, mut power, mut av) = (Vec2::zeros(), 0.0, 0.0);
-            for k in list.range(i) {
-                let j = list.j[k] as usize;
-                let g = kern.grad_w[k];
-                let r_ij = f.x[i] - f.x[j];
-                let v_ij = f.v[i] - f.v[j];
-                let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
-                let a = f.sigma_over_rho2[i] + f.sigma_over_rho2[j] + Sym2::iso(-pi) + tensile.term(i, j, kern.w[k]);
-                let ag = a.dot(&g);
-                acc += ag * f.m[j];
-                power -= 0.5 * f.m[j] * v_ij.dot(&ag);
-                av += 0.5 * f.m[j] * pi * v_ij.dot(&g);
-            }
-            *dv = acc;
-            *de = power;
-            *heat = av;
-        },
-    );
+    let pair_sums = |local: usize| {
+        let i = first + local;
+        let (mut stress, mut acc, mut power, mut av, mut tp) = (Vec2::zeros(), Vec2::zeros(), 0.0, 0.0, 0.0);
+        let s_i = f.corrected_stress[i];
+        for k in list.range(i) {
+            let j = list.j[k] as usize;
+            let g = kern.grad_w[k];
+            stress += (s_i + f.corrected_stress[j]) * (g * (f.m[j] / f.rho[j]));
+            let r_ij = f.x[i] - f.x[j];
+            let v_ij = f.v[i] - f.v[j];
+            let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
+            let tg = tensile.term(i, j, kern.w[k]).dot(&g);
+            acc += (tg - g * pi) * f.m[j];
+            let visc_power = 0.5 * f.m[j] * pi * v_ij.dot(&g);
+            power += visc_power;
+            av += visc_power;
+            tp -= 0.5 * f.m[j] * v_ij.dot(&tg);
+        }
+        (stress / f.rho[i] + acc, f.stress_power[i] + power, av, tp)
+    };
+    let Rates { dv_dt, de_dt, av_heating, tensile_power } = out;
+    let rows = dv_dt.par_iter_mut().zip(de_dt.par_iter_mut()).zip(av_heating.par_iter_mut()).enumerate();
+    match tensile_power {
+        Some(t) => rows.zip(t.par_iter_mut()).for_each(|((local, ((dv, de), heat)), tp)| {
+            (*dv, *de, *heat, *tp) = pair_sums(local);
+        }),
+        None => rows.for_each(|(local, ((dv, de), heat))| {
+            (*dv, *de, *heat, _) = pair_sums(local);
+        }),
+    }
 }

@@ -6,7 +6,9 @@
 //! with V_j = m_j/ρ_j, summed over neighbours of the same body only (bodies meet through `contact`).
 //! The correction makes L exact for linear velocity fields, including at free surfaces where the
 //! support is cut; where B_i is close to singular (|det B| < 0.1, a particle with almost no
-//! neighbours) the uncorrected sum is used. Always active.
+//! neighbours) the uncorrected sum is used. The correction B_i⁻¹ is written out too, because the
+//! momentum equation uses the same corrected gradient ∇̃_i W_ij = B_i⁻ᵀ ∇_i W_ij (see `momentum`):
+//! one operator for density, stress, plastic work and energy. Always active.
 
 use crate::sph::neighbours::{PairKernel, PairList};
 use crate::sph::tensor::{Mat2, Vec2};
@@ -15,9 +17,20 @@ use rayon::prelude::*;
 /// Smallest |det B| for which the correction is applied.
 const MIN_DET: f64 = 0.1;
 
-/// Write the corrected velocity gradient of every particle into `l` (1/s).
-pub fn compute(list: &PairList, kern: &PairKernel, x: &[Vec2], v: &[Vec2], m: &[f64], rho: &[f64], l: &mut [Mat2]) {
-    l.par_iter_mut().enumerate().for_each(|(i, l_i)| {
+/// Write the corrected velocity gradient of every particle into `l` (1/s) and its correction
+/// matrix B_i⁻¹ (identity where the correction is not applied) into `b_inv`.
+#[allow(clippy::too_many_arguments)]
+pub fn compute(
+    list: &PairList,
+    kern: &PairKernel,
+    x: &[Vec2],
+    v: &[Vec2],
+    m: &[f64],
+    rho: &[f64],
+    l: &mut [Mat2],
+    b_inv: &mut [Mat2],
+) {
+    l.par_iter_mut().zip(b_inv.par_iter_mut()).enumerate().for_each(|(i, (l_i, b_inv_i))| {
         let mut grad_v = Mat2::zeros();
         let mut b = Mat2::zeros();
         for k in list.range(i) {
@@ -27,9 +40,10 @@ pub fn compute(list: &PairList, kern: &PairKernel, x: &[Vec2], v: &[Vec2], m: &[
             grad_v += ((v[j] - v[i]) * vol) * g.transpose();
             b += ((x[j] - x[i]) * vol) * g.transpose();
         }
-        *l_i = match b.try_inverse() {
-            Some(b_inv) if b.determinant().abs() >= MIN_DET => grad_v * b_inv,
-            _ => grad_v,
+        *b_inv_i = match b.try_inverse() {
+            Some(b_inv) if b.determinant().abs() >= MIN_DET => b_inv,
+            _ => Mat2::identity(),
         };
+        *l_i = grad_v * *b_inv_i;
     });
 }
