@@ -307,6 +307,22 @@ pub fn targets(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Vec<Target
     Ok(out)
 }
 
+/// The text a cached result is keyed by: the resolved plan as JSON plus a hash of every body's
+/// lattice (positions and fixed flags), which the plan's JSON leaves out (`#[serde(skip)]`, to
+/// keep summaries small). Without it a value that moves the lattice but not the particle counts
+/// (`particle.gap_spacings`, calibratable) hit the cache entry of another lattice.
+pub fn plan_key(plan: &crate::sph::Plan) -> String {
+    let mut key = serde_json::to_string(plan).expect("plan serialises");
+    for b in &plan.bodies {
+        let mut text = String::with_capacity(34 * b.lattice.positions.len());
+        for (x, f) in b.lattice.positions.iter().zip(&b.lattice.fixed) {
+            text.push_str(&format!("{:016x}{:016x}{}", x.x.to_bits(), x.y.to_bits(), u8::from(*f)));
+        }
+        key.push_str(&format!("|lattice {:016x}", fnv1a(&text)));
+    }
+    key
+}
+
 /// 64-bit FNV-1a hash (stable across builds and platforms).
 pub fn fnv1a(text: &str) -> u64 {
     text.bytes().fold(0xcbf29ce484222325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100000001b3))
@@ -421,7 +437,7 @@ impl Problem {
 
     fn shape(&self, scene: &Scene, speed: f64, after: f64) -> Result<Measured, CalibrationError> {
         let plan = self.plan_at_speed(scene, speed)?;
-        let key = format!("shape|{}|{after:e}", serde_json::to_string(&plan).expect("plan serialises"));
+        let key = format!("shape|{}|{after:e}", plan_key(&plan));
         self.cached(&key, || {
             let body = &plan.bodies[observables::PARTICLE];
             let d = body.lattice_extent_x() + body.spacing_m;
@@ -446,7 +462,7 @@ impl Problem {
         let plan = self.plan_at_speed(scene, speed)?;
         let key = format!(
             "profile|{}|{}",
-            serde_json::to_string(&plan).expect("plan serialises"),
+            plan_key(&plan),
             serde_json::to_string(p).expect("profile serialises")
         );
         self.cached(&key, || {
@@ -463,7 +479,7 @@ impl Problem {
         let criteria = Criteria::from_scene(scene);
         let key = format!(
             "impact|{}|{}",
-            serde_json::to_string(&plan).expect("plan serialises"),
+            plan_key(&plan),
             serde_json::to_string(&criteria).expect("criteria serialise")
         );
         self.cached(&key, || Ok(impact::run(plan.clone(), &criteria)?))

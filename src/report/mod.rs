@@ -406,10 +406,30 @@ pub fn write_converge(dir: &Path, name: &str, c: &crate::study::converge::Conver
             values.join(" | ")
         );
     }
-    let _ = writeln!(s, "\n| observable | observed order | Richardson estimate | note |\n|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "\n| observable | observed order | Richardson estimate | error of the two finest (% of the estimate) | note |\n|---|---|---|---|---|"
+    );
     let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.4}"));
     for e in &c.estimates {
-        let _ = writeln!(s, "| {} | {} | {} | {} |", e.observable, opt(e.observed_order), opt(e.richardson), e.note);
+        let k = e.errors.len();
+        let rel = match (e.richardson, k >= 2) {
+            (Some(est), true) if est != 0.0 => e.errors[k - 2..]
+                .iter()
+                .map(|err| err.map_or("—".into(), |x| format!("{:.2}", 100.0 * x / est.abs())))
+                .collect::<Vec<String>>()
+                .join(", "),
+            _ => "—".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            e.observable,
+            opt(e.observed_order),
+            opt(e.richardson),
+            rel,
+            e.note
+        );
     }
     let _ = writeln!(s, "\n![error against wall time](converge.png)");
     std::fs::write(dir.join("README.md"), s).map_err(|e| ReportError::Other(e.to_string()))?;

@@ -14,8 +14,12 @@
 //! One thermal state: with temperature tracked, T follows the heat part of e. Each plastic
 //! increment heats the particle by ΔT = β σ_Y Δε_p / (ρ c_p) (Taylor–Quinney fraction β; the rest
 //! of the plastic work stays in e as stored cold work), viscous heating (same-body and contact
-//! pairs) by ΔT = q_visc Δt / c_p, and conduction moves heat between particles in T and in e alike
-//! (`passes`). With a cohesive zone, bonds form at the start of each step, act in both stages,
+//! pairs) by ΔT = q_visc Δt / c_p, conduction moves heat between particles in T and in e alike
+//! (`passes`), and the heat above T_ref (the body's initial temperature, where e = 0) does work
+//! through its Grüneisen pressure on expansion, dT/dt = −Γ0 (ρ0/ρ) (T − T_ref) tr L, which e loses
+//! through σ:L. Without that last term a hot particle that expanded kept its temperature while its
+//! e fell, and conduction then drew from e heat it no longer held (e = −9.8e4 J/kg in the jet of
+//! Al at 700 m/s, 14 cells). With a cohesive zone, bonds form at the start of each step, act in both stages,
 //! and commit their history after the step (see `contact::cohesive_zone`); no active bond opens by
 //! more than δc in one step. A diverging run stops with [`SimulationError::Diverged`], naming the
 //! step, particle, body and quantity.
@@ -176,8 +180,19 @@ pub struct Simulation {
     initial_energy: (f64, f64),
     /// Specific initial kinetic energy KE0 / (mass moving at t = 0) (J/kg).
     initial_specific_kinetic: f64,
-    /// c_p per particle (J/(kg K)); present when temperature is tracked.
-    heat_capacity: Option<Vec<f64>>,
+    /// Thermal constants per particle; present when temperature is tracked.
+    thermal: Option<ThermalConstants>,
+}
+
+/// Per-particle constants of the temperature update.
+#[derive(Clone, Debug)]
+struct ThermalConstants {
+    /// c_p (J/(kg K)).
+    c_p: Vec<f64>,
+    /// Temperature at which e = 0: the body's initial temperature (K).
+    t_ref: Vec<f64>,
+    /// Γ0 ρ0 of the Mie–Grüneisen EOS (kg/m³).
+    gamma_rho0: Vec<f64>,
 }
 
 impl Simulation {
@@ -221,12 +236,16 @@ impl Simulation {
             diffusion_dt,
             initial_energy: (0.0, 0.0),
             initial_specific_kinetic: 0.0,
-            heat_capacity: plan.thermal.map(|_| {
-                let mut c_p = Vec::with_capacity(n);
-                for b in &particles.bodies {
-                    c_p.extend(std::iter::repeat_n(b.material.thermal.specific_heat_j_per_kg_k, b.range.len()));
+            thermal: plan.thermal.map(|_| {
+                let mut t = ThermalConstants { c_p: Vec::new(), t_ref: Vec::new(), gamma_rho0: Vec::new() };
+                for (b, bp) in particles.bodies.iter().zip(&plan.bodies) {
+                    let super::material::Eos::MieGruneisen(mg) = &b.material.eos;
+                    let k = b.range.len();
+                    t.c_p.extend(std::iter::repeat_n(b.material.thermal.specific_heat_j_per_kg_k, k));
+                    t.t_ref.extend(std::iter::repeat_n(bp.initial_temperature_k, k));
+                    t.gamma_rho0.extend(std::iter::repeat_n(mg.gamma0 * mg.rho0, k));
                 }
-                c_p
+                t
             }),
             particles,
             plan,
@@ -582,17 +601,19 @@ impl Simulation {
         });
         state.rho.par_iter_mut().enumerate().for_each(|(i, r)| *r = saved.rho[i] + dt * rates.drho_dt[i]);
         state.e.par_iter_mut().enumerate().for_each(|(i, e)| *e = saved.e[i] + dt * rates.de_dt[i]);
-        if let (Some(t), Some(t0), Some(c_p)) =
-            (state.temperature.as_mut(), saved.temperature.as_ref(), self.heat_capacity.as_ref())
+        if let (Some(t), Some(t0), Some(k)) =
+            (state.temperature.as_mut(), saved.temperature.as_ref(), self.thermal.as_ref())
         {
             let heat = &rates.av_heating;
-            match rates.dtemp_dt.as_ref() {
-                Some(dtemp) => t
-                    .par_iter_mut()
-                    .enumerate()
-                    .for_each(|(i, t)| *t = t0[i] + dt * (dtemp[i] + heat[i] / c_p[i])),
-                None => t.par_iter_mut().enumerate().for_each(|(i, t)| *t = t0[i] + dt * heat[i] / c_p[i]),
-            }
+            let l = &self.ws.l;
+            let conducted = rates.dtemp_dt.as_deref();
+            t.par_iter_mut().enumerate().for_each(|(i, t)| {
+                // Thermoelastic coupling of the heat above T_ref: the Grüneisen pressure of that
+                // heat does work on expansion (and e loses it through σ:L), so T follows.
+                let thermoelastic = -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * l[i].trace();
+                let cond = conducted.map_or(0.0, |d| d[i]);
+                *t = t0[i] + dt * (cond + heat[i] / k.c_p[i] + thermoelastic);
+            });
         }
         let State { s: s_all, eps_p, temperature, rho, .. } = state;
         let work = &mut self.plastic_work;

@@ -60,7 +60,8 @@ pub struct Counters {
     pub cross_pair_visits: u64,
     /// Neighbour-list builds.
     pub neighbour_builds: u64,
-    /// Largest fraction of particles in principal tension (artificial stress acting) in a stage.
+    /// Largest fraction of particles in principal tension in a stage (those on which the
+    /// artificial stress acts if their pairs clump).
     pub max_tensile_fraction: f64,
     /// Simulated time skipped by exact free flight (s).
     pub coasted_s: f64,

@@ -5,8 +5,10 @@
 //! particle) and values f1, f2, f3, the observed order p solves
 //! `(f2 − f1)/(f3 − f2) = r32^p (r21^p − 1)/(r32^p − 1)` (Roache 1998, generalised to unequal
 //! ratios; fixed-point iteration), and the Richardson estimate is f∞ = f3 + (f3 − f2)/(r32^p − 1).
-//! When the differences change sign (oscillatory convergence) or p is not in (0.2, 8), no
-//! estimate is given and the record says so. Errors of every resolution are then |f − f∞|.
+//! When the differences change sign but shrink (oscillatory convergence), the order is taken from
+//! their magnitudes, as the grid convergence index does (Roache 1998, §5.9), and the record says
+//! so; when they change sign and do not shrink, or p is not in (0.2, 8), no estimate is given.
+//! Errors of every resolution are then |f − f∞|.
 
 use super::impact;
 use super::observables;
@@ -27,7 +29,8 @@ pub struct Level {
 }
 
 /// Names of the observables (units in the name).
-pub const OBSERVABLES: &[&str] = &["flattening_ratio", "height_ratio", "crater_depth_over_d", "max_plastic_strain"];
+pub const OBSERVABLES: &[&str] =
+    &["flattening_ratio", "height_ratio", "crater_depth_over_d", "max_plastic_strain", "restitution"];
 
 /// Convergence of one observable.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -54,11 +57,12 @@ pub fn richardson(n: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, String
     if d21 == 0.0 && d32 == 0.0 {
         return (None, Some(f[2]), "identical values at the three finest levels".into());
     }
-    if d21 * d32 <= 0.0 {
-        return (None, None, "differences change sign: oscillatory, no order".into());
+    let oscillatory = d21 * d32 <= 0.0;
+    if oscillatory && d32.abs() >= d21.abs() {
+        return (None, None, "differences change sign and do not shrink: no order".into());
     }
     let (r21, r32) = (n[1] / n[0], n[2] / n[1]);
-    let ratio = d21 / d32;
+    let ratio = (d21 / d32).abs();
     let mut p = ratio.ln().abs() / r32.ln();
     for _ in 0..200 {
         let q = (ratio * (r32.powf(p) - 1.0) / (r21.powf(p) - 1.0)).ln() / r32.ln();
@@ -74,7 +78,8 @@ pub fn richardson(n: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, String
     if !(0.2..8.0).contains(&p) {
         return (Some(p), None, format!("observed order {p:.2} outside (0.2, 8): no estimate"));
     }
-    (Some(p), Some(f[2] + d32 / (r32.powf(p) - 1.0)), String::new())
+    let note = if oscillatory { "oscillatory convergence: order from the magnitudes of the differences".into() } else { String::new() };
+    (Some(p), Some(f[2] + d32 / (r32.powf(p) - 1.0)), note)
 }
 
 /// Run the ladder: `plan_for(n)` builds the plan at n cells across; shapes are taken
@@ -89,6 +94,7 @@ pub fn run(
         let start = Instant::now();
         let plan = plan_for(n);
         let d = plan.bodies[observables::PARTICLE].lattice_extent_x() + plan.bodies[observables::PARTICLE].spacing_m;
+        let speed = -plan.bodies[observables::PARTICLE].velocity_m_per_s[1];
         let (sim, _) = impact::run_past_contact(plan, after_contact_s, true)?;
         let o = observables::impact(&sim);
         levels.push(Level {
@@ -102,6 +108,7 @@ pub fn run(
                 o.particle_height_over_diameter,
                 o.crater_depth_m / d,
                 diagnostics::max_plastic_strain(&sim),
+                o.particle_velocity_m_per_s[1] / speed,
             ],
         });
     }

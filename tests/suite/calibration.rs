@@ -253,3 +253,21 @@ fn profile_target_is_zero_on_its_own_boundary() {
     assert!(err.contains("calibration.targets[0].profile"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Regression: the evaluation cache key skipped the lattice. `BodyPlan.lattice` is
+/// `#[serde(skip)]` (summaries stay small), so two plans that differ only in where the particles
+/// sit — a different `particle.gap_spacings`, which is calibratable — serialised to the same JSON
+/// and the second hit the first one's cached result. The key now carries a hash of every lattice.
+#[test]
+fn cache_key_covers_the_lattice() {
+    use coldspray::calibrate::plan_key;
+    let a = common::plan("studies/al-steel-window.toml", &["resolution.particles_per_diameter=8"]);
+    let b = common::plan(
+        "studies/al-steel-window.toml",
+        &["resolution.particles_per_diameter=8", "particle.gap_spacings=12"],
+    );
+    assert_eq!(a.particle_count(), b.particle_count(), "same counts: only the lattice differs");
+    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap(), "the plan JSON alone cannot tell them apart");
+    assert_ne!(plan_key(&a), plan_key(&b));
+    assert_eq!(plan_key(&a), plan_key(&a.clone()));
+}

@@ -11,6 +11,10 @@ fn richardson_recovers_a_power_law() {
         assert!((p.unwrap() - p_true).abs() < 1e-8, "{n:?}: order {p:?} {note}");
         assert!((est.unwrap() - 1.75).abs() < 1e-8, "{n:?}: estimate {est:?}");
     }
-    let (p, est, _) = richardson([10.0, 20.0, 40.0], [1.0, 1.2, 1.1]);
+    // |differences| 0.2 then 0.1 at ratio 2: order 1 from the magnitudes, estimate 1.1 − 0.1.
+    let (p, est, note) = richardson([10.0, 20.0, 40.0], [1.0, 1.2, 1.1]);
+    assert!((p.unwrap() - 1.0).abs() < 1e-9 && (est.unwrap() - 1.0).abs() < 1e-9, "{p:?} {est:?}");
+    assert!(note.contains("oscillatory"), "{note}");
+    let (p, est, _) = richardson([10.0, 20.0, 40.0], [1.0, 1.1, 0.9]);
     assert!(p.is_none() && est.is_none());
 }

@@ -46,3 +46,49 @@ fn invariants_hold_for_al_on_steel_at_300_m_per_s_without_adhesion() {
         assert!(inv.min_contact_energy_j_per_m >= 0.0, "{cells} cells: {inv:?}");
     }
 }
+
+/// Restitution without adhesion converges with resolution. On the old contact it fell 2.6× from
+/// 10 to 20 cells (0.281 / 0.135 / 0.109 at 10 / 14 / 20) because the spurious interface work
+/// was of the order of KE0 while the rebound energy is 0.01–0.08 KE0. The CI ladder is the three
+/// finest levels at 300 m/s, 14 / 20 / 28 cells (the full ladder from 10 cells and 700 m/s are in
+/// `reports/al-steel-restitution-*-converge/`; from 10 to 14 cells the restitution still moves up
+/// before it settles, so 10 / 14 / 20 shows no order): the differences must shrink (observed
+/// order > 0) and the finest level must lie within 5 % of the Richardson estimate.
+#[test]
+fn restitution_converges_with_resolution() {
+    use coldspray::study::converge;
+    let c = converge::run(&[14, 20, 28], 100e-9, &|n| {
+        common::plan("studies/al-steel-restitution.toml", &[&format!("resolution.particles_per_diameter={n}")])
+    })
+    .unwrap();
+    let k = converge::OBSERVABLES.iter().position(|o| *o == "restitution").unwrap();
+    let e = &c.estimates[k];
+    let values: Vec<f64> = c.levels.iter().map(|l| l.values[k]).collect();
+    eprintln!("restitution at 14/20/28 cells: {values:?}, order {:?}, estimate {:?} {}", e.observed_order, e.richardson, e.note);
+    let p = e.observed_order.expect("an observed order");
+    assert!(p > 0.0, "observed order {p}");
+    let est = e.richardson.expect("a Richardson estimate");
+    let err = (values[2] - est).abs() / est.abs();
+    assert!(err < 0.05, "finest level {:.4} is {:.1} % from the estimate {est:.4}", values[2], 100.0 * err);
+    assert!(values.iter().all(|r| *r > 0.0), "every level rebounds: {values:?}");
+}
+
+/// The artificial stress acts only where pairs clump, so the restitution at the default
+/// resolution (16 cells) does not depend on it: within 10 % between ε = 0.3 and ε = 0 at 700 m/s,
+/// where the jetting rim is in tension (on Gray et al.'s form, which acted on 96 % of the
+/// particles, ε moved the restitution at 300 m/s by 70 %).
+#[test]
+fn restitution_is_insensitive_to_the_artificial_stress() {
+    let criteria =
+        Criteria { observe_after_contact_s: 100e-9, threshold_spacings: 0.25, early_stop: true, skip_free_flight: true };
+    let restitution = |eps: &str| {
+        let plan = common::plan(
+            "studies/al-steel-restitution.toml",
+            &["particle.velocity_m_per_s=700", &format!("artificial_stress.epsilon={eps}")],
+        );
+        impact::run(plan, &criteria).unwrap().restitution
+    };
+    let (with, without) = (restitution("0.3"), restitution("0"));
+    eprintln!("restitution at 700 m/s, 16 cells: {with:.4} with ε = 0.3, {without:.4} without");
+    assert!((with - without).abs() < 0.1 * without, "ε = 0.3: {with}, ε = 0: {without}");
+}

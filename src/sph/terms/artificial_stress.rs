@@ -3,16 +3,21 @@
 //! ```text
 //! R_i' = −ε σ_i' / ρ_i²  for each principal stress σ_i' > 0 (tension), else 0; R_i = rotate back,
 //! momentum pair term gains (R_i + R_j) F_ij,
-//! F_ij = (W(r_ij) / W̄_ij)^n − 1  where W(r_ij) > W̄_ij (the pair is closer than its spacing), else 0
-//! W̄_ij = (W(d_i) + W(d_j)) / 2,   d_i = √(m_i/ρ_i)  (the particle's current spacing)
+//! F_ij = (W(r_ij) / W̄_ij)^n − 1  where W(r_ij) > W̄_ij (the pair has clumped), else 0
+//! W̄_ij = (W(κ d_i) + W(κ d_j)) / 2,   d_i = √(m_i/ρ_i) (the current spacing),  κ = 0.75
 //! ```
 //! with ε ≈ 0.3 and n = 4 (Gray et al.). Gray et al.'s f^n = (W(r)/W(Δp))^n is ≈ 1 for every
 //! nearest neighbour of an undisturbed lattice, so the repulsion acted on every particle in
 //! tension (96 % of them in a 300 m/s Al impact) and changed the restitution by 70 % between
-//! ε = 0 and 0.3. Subtracting the lattice value and measuring from the current spacing makes the
+//! ε = 0 and 0.3. Subtracting the threshold value and measuring from the current spacing makes the
 //! term vanish on the unclumped lattice at any compression, continuously, and grow only as a pair
-//! closes in under tension, which is where the instability acts. It is added to the energy sum as
-//! a symmetric pair term, so energy stays conserved. Same-body pairs only: across bodies no
+//! closes in under tension, which is where the instability acts. The threshold κ = 0.75 lies
+//! below the nearest-neighbour distance of a lattice sheared as in a jet (with κ = 1 the term
+//! still acted throughout the jetting rim of Al at 700 m/s, put 3.6 % of KE0 into motion and moved
+//! the restitution by 15 % at 16 cells) and above the pairs of the instability (0.4–0.5 d).
+//! Measured at 700 m/s: restitution 0.0441 against 0.0457 without the term at 10 cells, 0.0324
+//! against 0.0349 at 16. Its pair work is kept out of e, in its own ledger (see `momentum`), so
+//! the budget stays closed and shows what the term did. Same-body pairs only: across bodies no
 //! tension is carried at all. Active when the plan has `artificial_stress`; otherwise the momentum
 //! loop is instantiated with [`Off`].
 //!
@@ -22,6 +27,9 @@
 use crate::sph::kernel::CubicSpline;
 use crate::sph::tensor::Sym2;
 use rayon::prelude::*;
+
+/// Pairs closer than this fraction κ of their current spacing count as clumped.
+pub const CLUMPED: f64 = 0.75;
 
 /// A tensile-instability correction for one body's same-body pairs.
 pub trait TensileCorrection: Sync {
@@ -77,6 +85,6 @@ pub fn compute(
         let ra = if a > 0.0 { scale * a } else { 0.0 };
         let rb = if b > 0.0 { scale * b } else { 0.0 };
         *r_i = if ra == 0.0 && rb == 0.0 { Sym2::ZERO } else { Sym2::from_principal(ra, rb, theta) };
-        *w_i = kernel.w((m[i] / rho[i]).sqrt());
+        *w_i = kernel.w(CLUMPED * (m[i] / rho[i]).sqrt());
     });
 }

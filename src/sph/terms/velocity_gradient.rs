@@ -5,8 +5,14 @@
 //! ```
 //! with V_j = m_j/ρ_j, summed over neighbours of the same body only (bodies meet through `contact`).
 //! The correction makes L exact for linear velocity fields, including at free surfaces where the
-//! support is cut; where B_i is close to singular (|det B| < 0.1, a particle with almost no
-//! neighbours) the uncorrected sum is used. The correction B_i⁻¹ is written out too, because the
+//! support is cut. Where the support is cut so much that B_i is nearly singular in one direction
+//! (a particle at the lip of a crack or the tip of a jet: eigenvalues of B 1.15 and 0.09 seen in
+//! Al at 700 m/s, 28 cells), B⁻¹ amplifies that direction tenfold, and since momentum and energy
+//! use the same operator the particle's e was pumped out into motion (e from 1.8e5 to −5.5e4 J/kg
+//! in 50 steps). So B is regularised, B̃ = B + δ I with δ = max(0, λ_min − λ(B)), λ(B) the
+//! smaller eigenvalue of its symmetric part and λ_min = 0.25: continuous in the positions, exact
+//! wherever λ(B) ≥ 0.25 (every particle of an undisturbed lattice, corners included: 0.3–0.5),
+//! and ‖B̃⁻¹‖ ≲ 4 elsewhere. The correction B_i⁻¹ is written out too, because the
 //! momentum equation uses the same corrected gradient ∇̃_i W_ij = B_i⁻ᵀ ∇_i W_ij (see `momentum`):
 //! one operator for density, stress, plastic work and energy. Always active.
 
@@ -14,8 +20,8 @@ use crate::sph::neighbours::{PairKernel, PairList};
 use crate::sph::tensor::{Mat2, Vec2};
 use rayon::prelude::*;
 
-/// Smallest |det B| for which the correction is applied.
-const MIN_DET: f64 = 0.1;
+/// Smallest eigenvalue λ_min of the symmetric part of B kept unregularised.
+const MIN_EIGENVALUE: f64 = 0.25;
 
 /// Write the corrected velocity gradient of every particle into `l` (1/s) and its correction
 /// matrix B_i⁻¹ (identity where the correction is not applied) into `b_inv`.
@@ -40,10 +46,10 @@ pub fn compute(
             grad_v += ((v[j] - v[i]) * vol) * g.transpose();
             b += ((x[j] - x[i]) * vol) * g.transpose();
         }
-        *b_inv_i = match b.try_inverse() {
-            Some(b_inv) if b.determinant().abs() >= MIN_DET => b_inv,
-            _ => Mat2::identity(),
-        };
+        let (sxx, syy, sxy) = (b[(0, 0)], b[(1, 1)], 0.5 * (b[(0, 1)] + b[(1, 0)]));
+        let smallest = 0.5 * (sxx + syy) - (0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy).sqrt();
+        let b = b + Mat2::identity() * (MIN_EIGENVALUE - smallest).max(0.0);
+        *b_inv_i = b.try_inverse().unwrap_or_else(Mat2::identity);
         *l_i = grad_v * *b_inv_i;
     });
 }
