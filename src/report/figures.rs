@@ -78,19 +78,30 @@ where
     let rows = frames.len().div_ceil(cols);
     let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 90);
     let panels = main.split_evenly((rows, cols));
+    // Equal scales on both axes (a round particle must look round): the y range follows from the
+    // plotting area's aspect, its size being the panel less margins, label areas and caption.
+    const MARGIN: u32 = 6;
+    const X_LABELS: u32 = 30;
+    const Y_LABELS: u32 = 40;
+    const CAPTION: u32 = 26;
+    let (x_lo, x_hi, y_lo) = (-2.0f64, 2.0f64, -1.2f64);
     for (panel, frame) in panels.iter().zip(frames) {
+        let (pw, ph) = panel.dim_in_pixel();
+        let plot_w = pw.saturating_sub(2 * MARGIN + Y_LABELS).max(1) as f64;
+        let plot_h = ph.saturating_sub(2 * MARGIN + X_LABELS + CAPTION).max(1) as f64;
+        let y_hi = y_lo + (x_hi - x_lo) * plot_h / plot_w;
         let mut chart = ChartBuilder::on(panel)
             .caption(format!("t = {:.0} ns", frame.time_ns), ("sans-serif", 18))
-            .margin(6)
-            .x_label_area_size(30)
-            .y_label_area_size(40)
-            .build_cartesian_2d(-2.0f64..2.0f64, -1.2f64..1.6f64)?;
+            .margin(MARGIN)
+            .x_label_area_size(X_LABELS)
+            .y_label_area_size(Y_LABELS)
+            .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
         chart.configure_mesh().x_desc("x / D").y_desc("y / D").label_style(("sans-serif", 12)).draw()?;
         chart.draw_series(
             frame
                 .points
                 .iter()
-                .filter(|p| p.0.abs() < 2.0 && p.1 > -1.2 && p.1 < 1.6)
+                .filter(|p| p.0 > x_lo && p.0 < x_hi && p.1 > y_lo && p.1 < y_hi)
                 .map(|&(x, y, eps, _)| Circle::new((x, y), 2, colour(eps / eps_max).filled())),
         )?;
     }

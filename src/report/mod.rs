@@ -200,7 +200,7 @@ pub fn write_case_a(dir: &Path, c: &CaseA) -> Result<(), ReportError> {
     let fig = |e: Box<dyn std::error::Error>| ReportError::Other(format!("figure: {e}"));
     figures::both(
         &dir.join("shapes"),
-        (1500, 950),
+        (1500, 720),
         |r| figures::shapes(r, &frames, 3.0),
         |r| figures::shapes(r, &frames, 3.0),
     )
