@@ -6,7 +6,7 @@ use super::tensor::Vec2;
 use serde::{Deserialize, Serialize};
 
 /// Energy budget (J per metre of depth).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct Energy {
     pub kinetic_j_per_m: f64,
     /// Σ m e: elastic, plastic and viscous parts together.

@@ -141,7 +141,7 @@ impl Surface {
             for k in list.range(i) {
                 let j = list.j[k] as usize;
                 let r = (p.state.x[i] - p.state.x[j]).norm();
-                seen.interacting |= r < 0.5 * (spacing(i) + spacing(j));
+                seen.interacting |= crate::sph::contact::touching(r, spacing(i), spacing(j));
                 self.closest[i] = self.closest[i].min(r);
                 if r <= CONTACT_RANGE * contact_distance(&p.m, &p.state.rho, i, j) {
                     self.ever[i] = true;

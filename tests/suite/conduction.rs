@@ -3,7 +3,11 @@
 //! A copper block at rest, left half at T1 and right half at T2: with no motion, only the
 //! conduction pass changes anything and T(x, t) = (T1 + T2)/2 − (T1 − T2)/2 · erf(x / (2√(α t))),
 //! α = k/(ρ c_p), until the diffusion front reaches the ends (the block is long enough that it
-//! does not). Also checks that heat is conserved: Σ m c_p T stays constant.
+//! does not). Also checks that heat is conserved: Σ m c_p T stays constant, and that e follows T
+//! (one thermal state): each particle's e changes by c_p ΔT. The Grüneisen parameter is set to 0
+//! so that the heat moved into e does not set the block in motion through its thermal pressure
+//! (a 100 K step in a constrained copper block is ~0.7 GPa), which would make this a
+//! thermoelastic problem rather than a conduction one.
 
 use super::common;
 use coldspray::scene::geometry;
@@ -23,7 +27,9 @@ fn erf(x: f64) -> f64 {
 
 #[test]
 fn conduction_matches_error_function_and_conserves_heat() {
-    let material = common::material("cu_ofhc", true);
+    let mut material = common::material("cu_ofhc", true);
+    let coldspray::sph::material::Eos::MieGruneisen(mg) = &mut material.eos;
+    mg.gamma0 = 0.0;
     let k = material.thermal.conductivity_w_per_m_k.expect("copper has a conductivity");
     let c_p = material.thermal.specific_heat_j_per_kg_k;
     let rho = material.reference_density();
@@ -65,6 +71,12 @@ fn conduction_matches_error_function_and_conserves_heat() {
     }
     let q1 = heat(&sim);
     assert!((q1 - q0).abs() < 1e-12 * q0, "heat {q0} → {q1}");
+    let (t_now, e_now) = (sim.particles.state.temperature.as_ref().unwrap(), &sim.particles.state.e);
+    for i in 0..sim.particles.len() {
+        let t_start = if sim.particles.state.x[i].x < 0.0 { t1 } else { t2 };
+        let expected = c_p * (t_now[i] - t_start);
+        assert!((e_now[i] - expected).abs() < 1e-6 * c_p * (t1 - t2), "particle {i}: e {} J/kg, c_p ΔT {expected}", e_now[i]);
+    }
     // Compare along a row in the middle of the block height (its top and bottom are adiabatic
     // free surfaces, which do not disturb a 1D profile).
     let temp = sim.particles.state.temperature.as_ref().unwrap();

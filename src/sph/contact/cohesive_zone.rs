@@ -40,10 +40,6 @@ use crate::sph::tensor::Vec2;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 
-/// A pair touches when r_ij ≤ TOUCHING · d_ij: the penalty range, with room for the round-off
-/// of lattices laid exactly one spacing apart.
-const TOUCHING: f64 = 1.0 + 1e-9;
-
 /// One bond between particle ids `i < j`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bond {
@@ -159,7 +155,7 @@ impl Bonds {
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
             let Some((j, r)) = nearest else { continue };
             let key = (i.min(j) as u32, i.max(j) as u32);
-            if r > 0.0 && r <= TOUCHING * 0.5 * (spacing_m[i] + spacing_m[j]) && self.known.insert(key) {
+            if r > 0.0 && super::touching(r, spacing_m[i], spacing_m[j]) && self.known.insert(key) {
                 let d = x[key.0 as usize] - x[key.1 as usize];
                 self.bonds.push(Bond { i: key.0, j: key.1, normal: d / r, closest_m: r, lambda_max: 0.0, broken: false });
                 self.count[i] += 1;

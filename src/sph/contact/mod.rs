@@ -43,6 +43,17 @@ pub mod cohesive_zone;
 /// next layer lies two spacings away or more.
 pub const CONTACT_RANGE: f64 = 1.5;
 
+/// Two particles of different bodies touch when r_ij ≤ TOUCHING · d_ij, d_ij their mean lattice
+/// spacing (the range of the penalty), with room for the round-off of lattices laid exactly one
+/// spacing apart. Bonds form, heat crosses and the bodies count as interacting only then.
+pub const TOUCHING: f64 = 1.0 + 1e-9;
+
+/// Whether a pair at distance `r` (m) with lattice spacings `dp_i`, `dp_j` (m) touches.
+#[inline]
+pub fn touching(r: f64, dp_i: f64, dp_j: f64) -> bool {
+    r <= TOUCHING * 0.5 * (dp_i + dp_j)
+}
+
 /// Current particle spacing of a pair, d_ij = (√(m_i/ρ_i) + √(m_j/ρ_j))/2 (m): the area per
 /// particle in 2D, so it follows compression.
 #[inline]

@@ -47,7 +47,7 @@ pub fn accumulate(
             let j = list.j[k] as usize;
             let r_ij = x[i] - x[j];
             if let Some(spacing) = touching
-                && r_ij.norm() >= 0.5 * (spacing[i] + spacing[j])
+                && !crate::sph::contact::touching(r_ij.norm(), spacing[i], spacing[j])
             {
                 continue;
             }
