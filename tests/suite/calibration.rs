@@ -22,9 +22,10 @@ fn recovers_johnson_cook_a_and_resumes_from_cache() {
         .replace("particles_per_diameter = 10", "particles_per_diameter = 8");
     // Every target value set to 1, so that a residual (sim − 1)/1 returns sim.
     let mut base = base;
-    for v in ["1.649925", "0.154387", "1.873220", "0.256505"] {
+    for v in ["1.545712", "0.157438", "1.681910", "0.255916"] {
         base = base.replacen(&format!("value = {v}\n"), "value = 1.0\n", 1);
     }
+    assert_eq!(base.matches("value = 1.0\n").count(), 4, "the study's four target values must be replaced");
     let cache = std::env::temp_dir().join(format!("coldspray-cal-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&cache);
     std::fs::create_dir_all(&cache).unwrap();
