@@ -15,8 +15,8 @@
 //! below the nearest-neighbour distance of a lattice sheared as in a jet (with κ = 1 the term
 //! still acted throughout the jetting rim of Al at 700 m/s, put 3.6 % of KE0 into motion and moved
 //! the restitution by 15 % at 16 cells) and above the pairs of the instability (0.4–0.5 d).
-//! Measured at 700 m/s: restitution 0.0441 against 0.0457 without the term at 10 cells, 0.0324
-//! against 0.0349 at 16. Its pair work is kept out of e, in its own ledger (see `momentum`), so
+//! Measured at 700 m/s, 16 cells: restitution 0.0319 against 0.0351 without the term (9 %, the
+//! test `restitution_is_insensitive_to_the_artificial_stress` bounds it at 10 %). Its pair work is kept out of e, in its own ledger (see `momentum`), so
 //! the budget stays closed and shows what the term did. Same-body pairs only: across bodies no
 //! tension is carried at all. Active when the plan has `artificial_stress`; otherwise the momentum
 //! loop is instantiated with [`Off`].
