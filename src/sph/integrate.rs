@@ -17,10 +17,10 @@
 //! pairs) by ΔT = q_visc Δt / c_p, conduction moves heat between particles in T and in e alike
 //! (`passes`), and the heat above T_ref (the body's initial temperature, where e = 0) does work
 //! through its Grüneisen pressure on expansion, dT/dt = −Γ0 (ρ0/ρ) (T − T_ref) tr L, which e loses
-//! through σ:L. Without that last term a hot particle that expanded kept its temperature while its
-//! e fell, and conduction then drew from e heat it no longer held (e = −9.8e4 J/kg in the jet of
-//! Al at 700 m/s, 14 cells). With a cohesive zone, bonds form at the start of each step, act in both stages,
-//! and commit their history after the step (see `contact::cohesive_zone`); no active bond opens by
+//! through σ:L. Without that last term T and the heat part of e drift apart wherever heated
+//! material expands (e loses the Grüneisen work, T kept it), and conduction, which moves c_p ΔT
+//! out of e, would then draw on a temperature that e no longer backs. With a cohesive zone, bonds
+//! form at the start of each step, act in both stages, and commit their history after the step (see `contact::cohesive_zone`); no active bond opens by
 //! more than δc in one step. A diverging run stops with [`SimulationError::Diverged`], naming the
 //! step, particle, body and quantity.
 //!

@@ -15,7 +15,8 @@
 //! distance, within [`TOLERANCE`]. Dropping conduction is a modelling choice, not an exact
 //! shortcut: since conducted heat moves e as well as T (one thermal state), it reaches the
 //! pressure through the Grüneisen term, and its change of the rebound distance is measured, not
-//! bounded (5.2 % for Case B at the seed's cohesive zone, 10 cells, 450 m/s). The early stop's
+//! bounded (5.2 % for Case B at the seed's cohesive zone, 10 cells, 450 m/s, when the change was
+//! made; the shortcuts report has not been regenerated since). The early stop's
 //! answer is the outcome alone: it stops only when no bond holds, no cross-body pair lies within
 //! the contact range and the particle moves away, so no force can act between the bodies again and
 //! the outcome is decided exactly; its rebound distance is an extrapolation at the centre-of-mass
