@@ -460,11 +460,7 @@ impl Problem {
         p: &profile::Profile,
     ) -> Result<(f64, f64), CalibrationError> {
         let plan = self.plan_at_speed(scene, speed)?;
-        let key = format!(
-            "profile|{}|{}",
-            plan_key(&plan),
-            serde_json::to_string(p).expect("profile serialises")
-        );
+        let key = format!("profile|{}|{}", plan_key(&plan), serde_json::to_string(p).expect("profile serialises"));
         self.cached(&key, || {
             let body = &plan.bodies[observables::PARTICLE];
             let d = body.lattice_extent_x() + body.spacing_m;
@@ -477,11 +473,8 @@ impl Problem {
     fn judged(&self, scene: &Scene, speed: f64) -> Result<ImpactResult, CalibrationError> {
         let plan = self.plan_at_speed(scene, speed)?;
         let criteria = Criteria::from_scene(scene);
-        let key = format!(
-            "impact|{}|{}",
-            plan_key(&plan),
-            serde_json::to_string(&criteria).expect("criteria serialise")
-        );
+        let key =
+            format!("impact|{}|{}", plan_key(&plan), serde_json::to_string(&criteria).expect("criteria serialise"));
         self.cached(&key, || Ok(impact::run(plan.clone(), &criteria)?))
     }
 

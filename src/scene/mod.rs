@@ -253,15 +253,11 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             .map(|t| plan::Thermal { taylor_quinney: t.taylor_quinney, conduction: t.conduction }),
         contact: Some(plan::Contact {
             viscosity: scene.contact.viscosity && av.is_some(),
-            cohesive_zone: scene
-                .contact
-                .cohesive_zone
-                .as_ref()
-                .map(|c| plan::CohesiveZone {
-                    sigma0_pa: c.sigma0_pa,
-                    delta_c_m: c.delta_c_m,
-                    shear_ratio: c.shear_ratio,
-                }),
+            cohesive_zone: scene.contact.cohesive_zone.as_ref().map(|c| plan::CohesiveZone {
+                sigma0_pa: c.sigma0_pa,
+                delta_c_m: c.delta_c_m,
+                shear_ratio: c.shear_ratio,
+            }),
         }),
     })
 }

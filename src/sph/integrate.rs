@@ -262,7 +262,10 @@ impl Simulation {
 
     /// Energy stored in the contact penalty now (J/m; 0 without contact).
     pub fn contact_stored_energy(&self) -> f64 {
-        self.ws.contact.as_ref().map_or(0.0, |k| super::contact::stored_energy(&self.neighbours.cross, &self.particles.state.x, k))
+        self.ws
+            .contact
+            .as_ref()
+            .map_or(0.0, |k| super::contact::stored_energy(&self.neighbours.cross, &self.particles.state.x, k))
     }
 
     fn rebuild_neighbours(&mut self) {
@@ -345,7 +348,8 @@ impl Simulation {
         let m = &self.particles.m;
         let visc: f64 = m.iter().zip(&self.rates.av_heating).map(|(m, q)| m * q).sum();
         self.ledger.viscous_dissipation_j_per_m += dt * visc;
-        if let (Some(power), Some(heat)) = (self.rates.interface_power.as_ref(), self.rates.interface_heating.as_ref()) {
+        if let (Some(power), Some(heat)) = (self.rates.interface_power.as_ref(), self.rates.interface_heating.as_ref())
+        {
             self.ledger.interface_work_j_per_m += dt * power.iter().sum::<f64>();
             self.ledger.contact_viscous_heat_j_per_m += dt * m.iter().zip(heat).map(|(m, q)| m * q).sum::<f64>();
         }
@@ -402,8 +406,11 @@ impl Simulation {
         // added to it (its error is bounded by the drift guard, and energy it created can be
         // dissipated like any other).
         let internal: f64 = p.m.iter().zip(&p.state.e).map(|(m, e)| m * e).sum();
-        let total =
-            kinetic + internal + stored + self.ledger.adhesion_work_j_per_m + self.ledger.artificial_stress_energy_j_per_m;
+        let total = kinetic
+            + internal
+            + stored
+            + self.ledger.adhesion_work_j_per_m
+            + self.ledger.artificial_stress_energy_j_per_m;
         let supplied = total0.max(total).max(kinetic0);
         let dissipation = (self.ledger.plastic_work_j_per_m + self.ledger.viscous_dissipation_j_per_m
             - self.ledger.thermal_pressure_work_j_per_m.max(0.0))
@@ -429,7 +436,12 @@ impl Simulation {
                 " (particle {i_min} of body '{}', e = {e_min:.4e} J/kg: the interface or a pair term drains internal energy)",
                 self.body_name(i_min)
             );
-            return Err(broken("internal energy / initial specific kinetic energy", e_ratio, -MIN_INTERNAL_ENERGY_TOLERANCE, where_));
+            return Err(broken(
+                "internal energy / initial specific kinetic energy",
+                e_ratio,
+                -MIN_INTERNAL_ENERGY_TOLERANCE,
+                where_,
+            ));
         }
         if kinetic / kinetic0 > 1.0 + MAX_KINETIC_ENERGY_TOLERANCE {
             return Err(broken(

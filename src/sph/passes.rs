@@ -237,9 +237,10 @@ pub fn evaluate(
         let first = range.start;
         let same = &nbrs.same;
         let kern = &ws.same_kernel;
-        let tensile = plan.artificial_stress.zip(ws.r.as_ref()).map(|(art, (r, w_spacing))| {
-            artificial_stress::Monaghan { r, w_spacing, exponent: art.exponent }
-        });
+        let tensile = plan
+            .artificial_stress
+            .zip(ws.r.as_ref())
+            .map(|(art, (r, w_spacing))| artificial_stress::Monaghan { r, w_spacing, exponent: art.exponent });
         match (plan.artificial_viscosity, tensile) {
             (Some(av), Some(t)) => {
                 momentum::compute(first, same, kern, &fields, &artificial_viscosity::Monaghan::new(&av, h), &t, out)

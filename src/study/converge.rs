@@ -78,7 +78,11 @@ pub fn richardson(n: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, String
     if !(0.2..8.0).contains(&p) {
         return (Some(p), None, format!("observed order {p:.2} outside (0.2, 8): no estimate"));
     }
-    let note = if oscillatory { "oscillatory convergence: order from the magnitudes of the differences".into() } else { String::new() };
+    let note = if oscillatory {
+        "oscillatory convergence: order from the magnitudes of the differences".into()
+    } else {
+        String::new()
+    };
     (Some(p), Some(f[2] + d32 / (r32.powf(p) - 1.0)), note)
 }
 

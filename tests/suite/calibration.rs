@@ -263,7 +263,11 @@ fn cache_key_covers_the_lattice() {
         &["resolution.particles_per_diameter=8", "particle.gap_spacings=12"],
     );
     assert_eq!(a.particle_count(), b.particle_count(), "same counts: only the lattice differs");
-    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap(), "the plan JSON alone cannot tell them apart");
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap(),
+        "the plan JSON alone cannot tell them apart"
+    );
     assert_ne!(plan_key(&a), plan_key(&b));
     assert_eq!(plan_key(&a), plan_key(&a.clone()));
 }

@@ -75,7 +75,11 @@ fn conduction_matches_error_function_and_conserves_heat() {
     for i in 0..sim.particles.len() {
         let t_start = if sim.particles.state.x[i].x < 0.0 { t1 } else { t2 };
         let expected = c_p * (t_now[i] - t_start);
-        assert!((e_now[i] - expected).abs() < 1e-6 * c_p * (t1 - t2), "particle {i}: e {} J/kg, c_p ΔT {expected}", e_now[i]);
+        assert!(
+            (e_now[i] - expected).abs() < 1e-6 * c_p * (t1 - t2),
+            "particle {i}: e {} J/kg, c_p ΔT {expected}",
+            e_now[i]
+        );
     }
     // Compare along a row in the middle of the block height (its top and bottom are adiabatic
     // free surfaces, which do not disturb a 1D profile).

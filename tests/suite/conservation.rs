@@ -95,7 +95,11 @@ fn frictionless_elastic_collision_stores_and_returns_contact_energy() {
     assert_eq!(e1.contact_viscous_heat_j_per_m, 0.0, "no viscosity, no contact heat");
     assert!(max_ledger_gap < 2e-3, "interface work and stored energy disagree by {max_ledger_gap:e} KE0");
     assert!(e1.contact_j_per_m < 1e-2 * ke0, "contact still holds {:e} KE0 after separation", e1.contact_j_per_m / ke0);
-    assert!(sim.invariants.min_internal_energy_j_per_kg >= 0.0, "e fell to {:e} J/kg", sim.invariants.min_internal_energy_j_per_kg);
+    assert!(
+        sim.invariants.min_internal_energy_j_per_kg >= 0.0,
+        "e fell to {:e} J/kg",
+        sim.invariants.min_internal_energy_j_per_kg
+    );
     let closing = (e1.kinetic_j_per_m + e1.internal_j_per_m - ke0).abs() / ke0;
     assert!(closing < 5e-3, "KE + IE differs from KE0 by {closing:e} KE0");
     assert!(sim.invariants.max_kinetic_energy_over_initial <= 1.0 + 1e-3);

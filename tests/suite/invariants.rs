@@ -64,7 +64,10 @@ fn restitution_converges_with_resolution() {
     let k = converge::OBSERVABLES.iter().position(|o| *o == "restitution").unwrap();
     let e = &c.estimates[k];
     let values: Vec<f64> = c.levels.iter().map(|l| l.values[k]).collect();
-    eprintln!("restitution at 14/20/28 cells: {values:?}, order {:?}, estimate {:?} {}", e.observed_order, e.richardson, e.note);
+    eprintln!(
+        "restitution at 14/20/28 cells: {values:?}, order {:?}, estimate {:?} {}",
+        e.observed_order, e.richardson, e.note
+    );
     let p = e.observed_order.expect("an observed order");
     assert!(p > 0.0, "observed order {p}");
     let est = e.richardson.expect("a Richardson estimate");
@@ -79,8 +82,12 @@ fn restitution_converges_with_resolution() {
 /// particles, ε moved the restitution at 300 m/s by 70 %).
 #[test]
 fn restitution_is_insensitive_to_the_artificial_stress() {
-    let criteria =
-        Criteria { observe_after_contact_s: 100e-9, threshold_spacings: 0.25, early_stop: true, skip_free_flight: true };
+    let criteria = Criteria {
+        observe_after_contact_s: 100e-9,
+        threshold_spacings: 0.25,
+        early_stop: true,
+        skip_free_flight: true,
+    };
     let restitution = |eps: &str| {
         let plan = common::plan(
             "studies/al-steel-restitution.toml",

@@ -89,7 +89,10 @@ fn diverging_run_stops_with_a_diagnosis() {
         }
     };
     assert!(
-        matches!(err, SimulationError::EnergyDrift { .. } | SimulationError::Diverged { .. } | SimulationError::Invariant { .. }),
+        matches!(
+            err,
+            SimulationError::EnergyDrift { .. } | SimulationError::Diverged { .. } | SimulationError::Invariant { .. }
+        ),
         "{err}"
     );
 }

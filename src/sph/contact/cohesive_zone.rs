@@ -157,7 +157,14 @@ impl Bonds {
             let key = (i.min(j) as u32, i.max(j) as u32);
             if r > 0.0 && super::touching(r, spacing_m[i], spacing_m[j]) && self.known.insert(key) {
                 let d = x[key.0 as usize] - x[key.1 as usize];
-                self.bonds.push(Bond { i: key.0, j: key.1, normal: d / r, closest_m: r, lambda_max: 0.0, broken: false });
+                self.bonds.push(Bond {
+                    i: key.0,
+                    j: key.1,
+                    normal: d / r,
+                    closest_m: r,
+                    lambda_max: 0.0,
+                    broken: false,
+                });
                 self.count[i] += 1;
                 self.count[j] += 1;
                 self.counts.formed += 1;
@@ -186,7 +193,9 @@ impl Bonds {
             if !b.broken {
                 let (eff, dir) = effective(b, zone, f.x[i] - f.x[j]);
                 entry = match secant {
-                    None => (if eff > 0.0 { traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max) } else { 0.0 }, dir),
+                    None => {
+                        (if eff > 0.0 { traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max) } else { 0.0 }, dir)
+                    }
                     Some(s) => {
                         let d0 = s.x_start[i] - s.x_start[j];
                         let step = (f.v[i] - f.v[j]) * s.dt;

@@ -119,7 +119,14 @@ pub struct Rates<'a> {
 }
 
 /// Add the contact rates of every particle.
-pub fn accumulate<V: PairViscosity>(list: &PairList, kern: &PairKernel, f: &Fields, k: &Constants, visc: &V, out: Rates) {
+pub fn accumulate<V: PairViscosity>(
+    list: &PairList,
+    kern: &PairKernel,
+    f: &Fields,
+    k: &Constants,
+    visc: &V,
+    out: Rates,
+) {
     out.dv_dt
         .par_iter_mut()
         .zip(out.de_dt.par_iter_mut())
