@@ -366,8 +366,10 @@ impl Simulation {
         self.step += 1;
         self.last_dt_s = dt;
         self.check()?;
-        self.check_invariants()?;
-        self.check_energy()
+        // One energy budget per step serves both guards.
+        let energy = super::diagnostics::energy(self);
+        self.check_invariants(&energy)?;
+        self.check_energy(&energy)
     }
 
     /// Power drawn from e by the Grüneisen pressure at the corrector stage, Σ m Γ0 ρ0 e tr L / ρ
@@ -386,7 +388,7 @@ impl Simulation {
     }
 
     /// Update the invariant extremes with the current state and stop when one is broken.
-    fn check_invariants(&mut self) -> Result<(), SimulationError> {
+    fn check_invariants(&mut self, energy: &super::diagnostics::Energy) -> Result<(), SimulationError> {
         let (total0, kinetic0) = self.initial_energy;
         if kinetic0 <= 0.0 {
             return Ok(());
@@ -400,18 +402,11 @@ impl Simulation {
             .map(|(i, e)| (i, *e))
             .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
             .unwrap_or((0, 0.0));
-        let kinetic: f64 = p.m.iter().zip(&p.state.v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum();
-        let stored = self.contact_stored_energy();
+        let (kinetic, stored) = (energy.kinetic_j_per_m, energy.contact_j_per_m);
         // Energy supplied: the initial total, or the present total where the time integrator has
         // added to it (its error is bounded by the drift guard, and energy it created can be
         // dissipated like any other).
-        let internal: f64 = p.m.iter().zip(&p.state.e).map(|(m, e)| m * e).sum();
-        let total = kinetic
-            + internal
-            + stored
-            + self.ledger.adhesion_work_j_per_m
-            + self.ledger.artificial_stress_energy_j_per_m;
-        let supplied = total0.max(total).max(kinetic0);
+        let supplied = total0.max(energy.total_j_per_m).max(kinetic0);
         let dissipation = (self.ledger.plastic_work_j_per_m + self.ledger.viscous_dissipation_j_per_m
             - self.ledger.thermal_pressure_work_j_per_m.max(0.0))
             / supplied;
@@ -466,12 +461,12 @@ impl Simulation {
     }
 
     /// Stop when the energy budget drifts beyond the plan's limit (every 10 steps).
-    fn check_energy(&self) -> Result<(), SimulationError> {
+    fn check_energy(&self, energy: &super::diagnostics::Energy) -> Result<(), SimulationError> {
         let (total0, kinetic0) = self.initial_energy;
         if self.step % 10 != 0 || kinetic0 <= 0.0 {
             return Ok(());
         }
-        let drift = (super::diagnostics::energy(self).total_j_per_m - total0).abs() / kinetic0;
+        let drift = (energy.total_j_per_m - total0).abs() / kinetic0;
         if drift > self.plan.time.max_energy_drift {
             return Err(SimulationError::EnergyDrift {
                 step: self.step,
