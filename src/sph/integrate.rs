@@ -93,9 +93,11 @@ pub const MIN_INTERNAL_ENERGY_TOLERANCE: f64 = 1e-3;
 pub const MAX_KINETIC_ENERGY_TOLERANCE: f64 = 1e-3;
 /// Tolerance of "plastic + viscous work ≤ energy supplied", in units of the energy supplied.
 /// 1 %, not 10⁻³: the plastic-work ledger books σ_Y Δε_p at the end of each return while e
-/// receives the stage stress power s:D, so the two agree only to the integrator's order; measured
-/// excesses of 1.0–1.2e-3 over the energy supplied (Al at 700 m/s, 10–28 cells; Cu in the
-/// Dykhuizen trend runs) shrink neither with resolution nor with the recycled-heat correction.
+/// receives the stage stress power s:D, so the two agree only to the integrator's order. Excesses
+/// of 1.0–1.2e-3 over the energy supplied were measured (Al at 700 m/s, 10–28 cells; Cu in the
+/// Dykhuizen trend runs) while the artificial stress still put its work into e and motion; since
+/// its work has its own ledger the largest value seen is 0.997 (Al, 700 m/s, 16 cells), but the
+/// bound has not been re-tightened: that needs a re-check of every study and the trend grid.
 pub const DISSIPATION_TOLERANCE: f64 = 1e-2;
 
 /// Cumulative energy terms (J per metre of depth).
