@@ -30,7 +30,7 @@
 //! warning when JᵀJ is rank deficient (condition number above 1e10 or fewer residuals than
 //! parameters), and a one-at-a-time sensitivity table from the same points.
 
-use crate::scene::{self, Scene, params};
+use crate::scene::{self, Study};
 use crate::sph::SimulationError;
 use crate::study::impact::{self, Criteria, ImpactResult};
 use crate::study::observables;
@@ -151,46 +151,18 @@ pub enum CalibrationError {
     Io(String),
 }
 
-/// Check the parameters of the `[calibration]` section of a scene against the metadata table.
-pub fn parameters(scene: &Scene, path: &Path) -> Result<Vec<Parameter>, CalibrationError> {
-    let cal = section(scene, path)?;
+/// Check the parameters of the `[calibration]` section against the parameter table
+/// (`params::settable`: a scene value the study uses, or a material override of a body's
+/// material, with the box inside its allowed range).
+pub fn parameters(study: &Study) -> Result<Vec<Parameter>, CalibrationError> {
+    let cal = section(study)?;
+    let path = &study.path;
     let mut out = Vec::new();
     for (k, p) in cal.parameters.iter().enumerate() {
         let field = format!("calibration.parameters[{k}]");
-        let known = if let Some(meta) = params::PARAMS.iter().find(|m| m.path == p.path) {
-            if (meta.get)(scene).is_none() {
-                return Err(CalibrationError::Invalid(format!(
-                    "{}: field `{field}.path`: '{}' belongs to a term this scene does not use",
-                    path.display(),
-                    p.path
-                )));
-            }
-            Some((meta.min, meta.max))
-        } else if let Some(rest) = p.path.strip_prefix("materials.") {
-            let (name, key) = rest.split_once('.').unwrap_or((rest, ""));
-            if name != scene.particle.material && name != scene.substrate.material {
-                return Err(CalibrationError::Invalid(format!(
-                    "{}: field `{field}.path`: no body uses material '{name}'",
-                    path.display()
-                )));
-            }
-            let table_key = match key {
-                "density_kg_per_m3" => "mie_gruneisen.density_kg_per_m3",
-                "shear_modulus_pa" => "elastic.shear_modulus_pa",
-                k if k.starts_with("johnson_cook.") && ["a_pa", "b_pa", "n", "c", "m"].contains(&&k[13..]) => k,
-                _ => "",
-            };
-            params::MATERIAL_PARAMS.iter().find(|m| m.key == table_key).map(|m| (m.min, m.max))
-        } else {
-            None
-        };
-        let Some((lo, hi)) = known else {
-            return Err(CalibrationError::Invalid(format!(
-                "{}: field `{field}.path`: '{}' is not a calibratable scene value (see `coldspray params`)",
-                path.display(),
-                p.path
-            )));
-        };
+        let (lo, hi) = study
+            .settable(&p.path)
+            .map_err(|why| CalibrationError::Invalid(format!("{}: field `{field}.path`: {why}", path.display())))?;
         if !(p.min >= lo && p.max <= hi && p.min < p.max && p.start >= p.min && p.start <= p.max)
             || (p.log && p.min <= 0.0)
         {
@@ -210,16 +182,16 @@ pub fn parameters(scene: &Scene, path: &Path) -> Result<Vec<Parameter>, Calibrat
     Ok(out)
 }
 
-fn section<'a>(scene: &'a Scene, path: &Path) -> Result<&'a scene::raw::Calibration, CalibrationError> {
-    scene
-        .calibration
-        .as_ref()
-        .ok_or_else(|| CalibrationError::Invalid(format!("{}: no [calibration] section", path.display())))
+fn section(study: &Study) -> Result<&scene::raw::Calibration, CalibrationError> {
+    study
+        .calibration()
+        .ok_or_else(|| CalibrationError::Invalid(format!("{}: no [calibration] section", study.path.display())))
 }
 
 /// The solver chosen in the `[calibration]` section.
-pub fn solver(scene: &Scene, path: &Path) -> Result<Solver, CalibrationError> {
-    let cal = section(scene, path)?;
+pub fn solver(study: &Study) -> Result<Solver, CalibrationError> {
+    let cal = section(study)?;
+    let path = &study.path;
     match cal.solver.as_str() {
         "nelder_mead" if cal.multi_start <= 64 => Ok(Solver::NelderMead { multi_start: cal.multi_start }),
         "nelder_mead" => Err(CalibrationError::Invalid(format!(
@@ -244,8 +216,9 @@ pub fn solver(scene: &Scene, path: &Path) -> Result<Solver, CalibrationError> {
 
 /// Resolve the targets of the `[calibration]` section (values named by `reference` are read
 /// from `data_dir/published_windows.csv`).
-pub fn targets(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Vec<Target>, CalibrationError> {
-    let cal = section(scene, path)?;
+pub fn targets(study: &Study) -> Result<Vec<Target>, CalibrationError> {
+    let cal = section(study)?;
+    let (path, data_dir) = (&study.path, &study.data_dir);
     let names = Observable::NAMES.map(|(n, _)| n).join(", ");
     let mut out = Vec::new();
     for (k, t) in cal.targets.iter().enumerate() {
@@ -338,9 +311,8 @@ pub struct Measured {
 
 /// The calibration problem.
 pub struct Problem {
-    pub scene_text: String,
-    pub scene_path: PathBuf,
-    pub data_dir: PathBuf,
+    /// The study as resolved; every point is a variant of it ([`Study::with`]).
+    pub study: Study,
     pub params: Vec<Parameter>,
     pub targets: Vec<Target>,
     pub solver: Solver,
@@ -365,48 +337,40 @@ pub struct Evaluation {
 }
 
 impl Problem {
-    /// The problem of a study file (with `--set` overrides applied to its text) whose
-    /// simulations are cached in `cache_dir`.
+    /// The problem of a study file (with `--set` overrides) whose simulations are cached in
+    /// `cache_dir`.
     pub fn from_file(
         path: &Path,
         overrides: &[String],
         data_dir: &Path,
         cache_dir: &Path,
     ) -> Result<Problem, CalibrationError> {
-        let io = |e: std::io::Error| CalibrationError::Io(format!("{}: {e}", path.display()));
-        let text = std::fs::read_to_string(path).map_err(io)?;
-        let mut table: toml::Table = toml::from_str(&text)
-            .map_err(|e| scene::SceneError::Parse { path: path.to_path_buf(), message: e.to_string() })?;
-        for spec in overrides {
-            scene::apply_override(&mut table, spec)?;
-        }
-        Problem::from_text(&toml::to_string(&table).expect("a parsed table serialises"), path, data_dir, cache_dir)
+        Problem::from_study(Study::load(path, overrides, data_dir)?, cache_dir)
     }
 
     /// The problem of a study's text (`path` names it in messages and anchors relative paths).
     pub fn from_text(text: &str, path: &Path, data_dir: &Path, cache_dir: &Path) -> Result<Problem, CalibrationError> {
-        let scene = scene::parse(path, text, &[])?;
-        scene::resolve(&scene, path, data_dir)?;
-        let cal = section(&scene, path)?;
+        Problem::from_study(Study::from_scene(scene::parse(path, text, &[])?, path, data_dir)?, cache_dir)
+    }
+
+    /// The problem of a resolved study with a `[calibration]` section.
+    pub fn from_study(study: Study, cache_dir: &Path) -> Result<Problem, CalibrationError> {
+        let cal = section(&study)?;
         Ok(Problem {
-            scene_text: text.to_string(),
-            scene_path: path.to_path_buf(),
-            data_dir: data_dir.to_path_buf(),
-            params: parameters(&scene, path)?,
-            targets: targets(&scene, path, data_dir)?,
-            solver: solver(&scene, path)?,
+            params: parameters(&study)?,
+            targets: targets(&study)?,
+            solver: solver(&study)?,
             max_iterations: cal.max_iterations,
             cache_dir: cache_dir.to_path_buf(),
             stats: Default::default(),
+            study,
         })
     }
 
-    /// Scene at parameter values `values`.
-    pub fn scene_at(&self, values: &[f64]) -> Result<Scene, CalibrationError> {
-        let sets: Vec<String> = self.params.iter().zip(values).map(|(p, v)| format!("{}={v:e}", p.path)).collect();
-        let mut scene = scene::parse(&self.scene_path, &self.scene_text, &sets)?;
-        scene.calibration = None;
-        Ok(scene)
+    /// The study at parameter values `values`, each written through the parameter table.
+    pub fn study_at(&self, values: &[f64]) -> Result<Study, CalibrationError> {
+        let changes: Vec<(&str, f64)> = self.params.iter().zip(values).map(|(p, &v)| (p.path.as_str(), v)).collect();
+        Ok(self.study.with(&changes)?)
     }
 
     /// `compute()`, or its earlier result stored under `key`.
@@ -429,18 +393,12 @@ impl Problem {
         Ok(value)
     }
 
-    fn plan_at_speed(&self, scene: &Scene, speed: f64) -> Result<crate::sph::Plan, CalibrationError> {
-        let mut s = scene.clone();
-        s.particle.velocity_m_per_s = speed;
-        Ok(scene::resolve(&s, &self.scene_path, &self.data_dir)?)
-    }
-
-    fn shape(&self, scene: &Scene, speed: f64, after: f64) -> Result<Measured, CalibrationError> {
-        let plan = self.plan_at_speed(scene, speed)?;
+    fn shape(&self, study: &Study, speed: f64, after: f64) -> Result<Measured, CalibrationError> {
+        let plan = study.plan_at_speed(speed)?;
         let key = format!("shape|{}|{after:e}", plan_key(&plan));
         self.cached(&key, || {
             let body = &plan.bodies[observables::PARTICLE];
-            let d = body.lattice_extent_x() + body.spacing_m;
+            let d = body.width_m();
             let (sim, _) = impact::run_past_contact(plan.clone(), after, true)?;
             let o = observables::impact(&sim);
             Ok(Measured {
@@ -455,41 +413,43 @@ impl Problem {
     /// boundary offset (half a lattice spacing), and that offset.
     fn profile_distance(
         &self,
-        scene: &Scene,
+        study: &Study,
         speed: f64,
         p: &profile::Profile,
     ) -> Result<(f64, f64), CalibrationError> {
-        let plan = self.plan_at_speed(scene, speed)?;
+        let plan = study.plan_at_speed(speed)?;
         let key = format!("profile|{}|{}", plan_key(&plan), serde_json::to_string(p).expect("profile serialises"));
         self.cached(&key, || {
             let body = &plan.bodies[observables::PARTICLE];
-            let d = body.lattice_extent_x() + body.spacing_m;
+            let d = body.width_m();
             let (sim, _) = impact::run_past_contact(plan.clone(), p.time_s, true)?;
             let c = profile::compare(&sim, p, d);
             Ok((c.mean_distance_over_d, c.boundary_offset_over_d))
         })
     }
 
-    fn judged(&self, scene: &Scene, speed: f64) -> Result<ImpactResult, CalibrationError> {
-        let plan = self.plan_at_speed(scene, speed)?;
-        let criteria = Criteria::from_scene(scene);
-        let key =
-            format!("impact|{}|{}", plan_key(&plan), serde_json::to_string(&criteria).expect("criteria serialise"));
-        self.cached(&key, || Ok(impact::run(plan.clone(), &criteria)?))
+    fn judged(&self, study: &Study, speed: f64) -> Result<ImpactResult, CalibrationError> {
+        self.judged_plan(study.plan_at_speed(speed)?, &study.criteria)
     }
 
-    fn window_ends(&self, scene: &Scene) -> Result<SmoothEnds, CalibrationError> {
-        let settings = window::Settings::from_scene(scene);
-        let w = window::search(&settings, &|v| self.judged(scene, v))?;
+    fn judged_plan(&self, plan: crate::sph::Plan, criteria: &Criteria) -> Result<ImpactResult, CalibrationError> {
+        let key =
+            format!("impact|{}|{}", plan_key(&plan), serde_json::to_string(criteria).expect("criteria serialise"));
+        self.cached(&key, || Ok(impact::run(plan.clone(), criteria)?))
+    }
+
+    /// The window ends through the one window driver, each run judged through the cache.
+    fn window_ends(&self, study: &Study) -> Result<SmoothEnds, CalibrationError> {
+        let w = window::run_with(study, &|plan| self.judged_plan(plan, &study.criteria), &|_| {})?;
         Ok(w.smooth_ends())
     }
 
     /// Simulated values and weighted residuals at parameter values `values`.
     pub fn evaluate(&self, values: &[f64]) -> Result<Evaluation, CalibrationError> {
-        let scene = self.scene_at(values)?;
+        let study = self.study_at(values)?;
         self.stats.lock().expect("stats lock").evaluations += 1;
         let ends = match self.targets.iter().any(|t| t.observable.is_window_end()) {
-            true => Some(self.window_ends(&scene)?),
+            true => Some(self.window_ends(&study)?),
             false => None,
         };
         let (mut simulated, mut residuals) = (Vec::new(), Vec::new());
@@ -497,21 +457,21 @@ impl Problem {
             let speed = t.speed_m_per_s.unwrap_or(0.0);
             let (sim, scale) = match t.observable {
                 Observable::FlatteningRatio => {
-                    (self.shape(&scene, speed, t.after_contact_s.unwrap())?.flattening_ratio, t.value)
+                    (self.shape(&study, speed, t.after_contact_s.unwrap())?.flattening_ratio, t.value)
                 }
                 Observable::HeightRatio => {
-                    (self.shape(&scene, speed, t.after_contact_s.unwrap())?.height_ratio, t.value)
+                    (self.shape(&study, speed, t.after_contact_s.unwrap())?.height_ratio, t.value)
                 }
                 Observable::CraterDepthOverD => {
-                    (self.shape(&scene, speed, t.after_contact_s.unwrap())?.crater_depth_over_d, t.value)
+                    (self.shape(&study, speed, t.after_contact_s.unwrap())?.crater_depth_over_d, t.value)
                 }
                 Observable::ReboundDistanceM => {
-                    let r = self.judged(&scene, speed)?;
+                    let r = self.judged(&study, speed)?;
                     (r.rebound_distance_m, t.value.max(r.rebound_threshold_m))
                 }
                 Observable::ProfileMeanDistanceOverD => {
                     let p = t.profile.as_ref().expect("checked when the targets were read");
-                    self.profile_distance(&scene, speed, p)?
+                    self.profile_distance(&study, speed, p)?
                 }
                 Observable::VCrMPerS => (ends.expect("searched").v_cr_m_per_s, t.value),
                 Observable::VMaxMPerS => (ends.expect("searched").v_max_m_per_s, t.value),

@@ -4,15 +4,13 @@
 //! iteration and the parameter traces in normalised coordinates.
 
 use super::{ReportError, figures, markdown_table_with};
-use crate::calibrate::{self, Calibrated, Problem, Solver};
+use crate::calibrate::{Calibrated, Solver};
 use crate::output;
-use crate::scene;
 use crate::study::table::{float_column, write_csv};
 use polars::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
 
 /// One calibration run as written to calibration.json.
 #[derive(Clone, Debug, Serialize)]
@@ -210,41 +208,4 @@ pub fn write(dir: &Path, run: &CalibrationRun) -> Result<(), ReportError> {
     let y = "normalised coordinate in [min, max] (log or linear)";
     figures::line_figure(&dir.join("traces"), (900, 600), &title, x, y, &traces).map_err(fig)?;
     Ok(())
-}
-
-/// Calibrate the study at `path` (with `--set` overrides), caching its simulations in
-/// `dir/cache` (an earlier cache is reused: resume), and write the report into `dir`.
-pub fn run_study(
-    path: &Path,
-    overrides: &[String],
-    data_dir: &Path,
-    dir: &Path,
-) -> Result<CalibrationRun, ReportError> {
-    let problem = Problem::from_file(path, overrides, data_dir, &dir.join("cache")).map_err(other)?;
-    run_problem(path, overrides, problem, dir)
-}
-
-/// Run a calibration problem already built from the study at `path` (with `overrides`) and
-/// write its report into `dir`.
-pub fn run_problem(
-    path: &Path,
-    overrides: &[String],
-    problem: Problem,
-    dir: &Path,
-) -> Result<CalibrationRun, ReportError> {
-    let start = Instant::now();
-    let scene = scene::load(path, overrides)?;
-    let result = calibrate::run(problem).map_err(other)?;
-    let run = CalibrationRun {
-        // Relative to the crate root when inside it, so that committed reports name no machine.
-        study: path.strip_prefix(env!("CARGO_MANIFEST_DIR")).unwrap_or(path).display().to_string(),
-        name: scene.name.clone(),
-        description: scene.description.clone(),
-        particles_per_diameter: scene.resolution.particles_per_diameter,
-        wall_time_s: start.elapsed().as_secs_f64(),
-        version: output::version(),
-        result,
-    };
-    write(dir, &run)?;
-    Ok(run)
 }

@@ -62,12 +62,7 @@ pub fn colour(t: f64) -> RGBColor {
     RGBColor(200, 30, 20)
 }
 
-/// Particles of one snapshot: (x, y) in units of D, plastic strain, body index.
-#[derive(Clone, Debug)]
-pub struct Frame {
-    pub time_ns: f64,
-    pub points: Vec<(f64, f64, f64, u32)>,
-}
+pub use crate::study::case_a::Frame;
 
 /// Panels of particle positions coloured by plastic strain (0 … `eps_max`).
 pub fn shapes<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, frames: &[Frame], eps_max: f64) -> DrawResult

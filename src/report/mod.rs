@@ -8,17 +8,16 @@ pub mod figures;
 
 use crate::analytic::ar_model::ArModel;
 use crate::output::{self, OutputError};
-use crate::scene::{self, Scene, materials};
-use crate::sph::{Plan, Simulation, SimulationError, diagnostics};
-use crate::study::impact::{self, Criteria, ImpactResult, Outcome};
-use crate::study::observables::{self, PARTICLE};
+use crate::scene::{self, Study, materials};
+use crate::sph::{Plan, SimulationError};
+use crate::study::case_a::{CaseA, ShapeRow};
+use crate::study::impact::Outcome;
+use crate::study::observables::PARTICLE;
 use crate::study::reference::{self, PublishedWindow};
 use crate::study::window::{self as window_search, Window};
 use polars::prelude::*;
-use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Errors of report generation.
 #[derive(Debug, thiserror::Error)]
@@ -31,79 +30,6 @@ pub enum ReportError {
     Output(#[from] OutputError),
     #[error("{0}")]
     Other(String),
-}
-
-/// One row of the Case A shape table.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct ShapeRow {
-    pub time_ns: f64,
-    pub flattening_ratio: f64,
-    pub height_ratio: f64,
-    pub crater_depth_um: f64,
-    pub crater_width_um: f64,
-    pub contact_length_um: f64,
-    pub max_plastic_strain: f64,
-    pub max_temperature_k: f64,
-}
-
-/// Results of the Case A study.
-pub struct CaseA {
-    pub plan: Plan,
-    pub rows: Vec<ShapeRow>,
-    pub frames: Vec<figures::Frame>,
-    pub steps: u64,
-    pub energy_error: f64,
-    pub wall_time_s: f64,
-}
-
-/// Run Case A, sampling shapes every `interval_s` (s).
-pub fn run_case_a(plan: Plan, interval_s: f64) -> Result<CaseA, SimulationError> {
-    let start = Instant::now();
-    let d = plan.bodies[PARTICLE].lattice_extent_x() + plan.bodies[PARTICLE].spacing_m;
-    let mut sim = Simulation::new(plan);
-    let e0 = diagnostics::energy(&sim);
-    let (mut rows, mut frames) = (Vec::new(), Vec::new());
-    let mut next = 0.0;
-    let sample = |sim: &Simulation, rows: &mut Vec<ShapeRow>, frames: &mut Vec<figures::Frame>| {
-        let o = observables::impact(sim);
-        rows.push(ShapeRow {
-            time_ns: sim.time_s * 1e9,
-            flattening_ratio: o.particle_width_over_diameter,
-            height_ratio: o.particle_height_over_diameter,
-            crater_depth_um: o.crater_depth_m * 1e6,
-            crater_width_um: o.crater_width_m * 1e6,
-            contact_length_um: o.contact_length_m * 1e6,
-            max_plastic_strain: diagnostics::max_plastic_strain(sim),
-            max_temperature_k: diagnostics::max_temperature(sim).unwrap_or(f64::NAN),
-        });
-        let p = &sim.particles;
-        let eps = p.state.eps_p.as_ref();
-        frames.push(figures::Frame {
-            time_ns: sim.time_s * 1e9,
-            points: (0..p.len())
-                .map(|i| (p.state.x[i].x / d, p.state.x[i].y / d, eps.map_or(0.0, |e| e[i]), p.body[i]))
-                .collect(),
-        });
-    };
-    loop {
-        if sim.time_s >= next * (1.0 - 1e-9) {
-            sample(&sim, &mut rows, &mut frames);
-            next += interval_s;
-        }
-        if sim.finished() {
-            break;
-        }
-        sim.step()?;
-    }
-    let e1 = diagnostics::energy(&sim);
-    Ok(CaseA {
-        energy_error: (e1.total_j_per_m - e0.total_j_per_m).abs() / e0.kinetic_j_per_m,
-        steps: sim.step,
-        wall_time_s: start.elapsed().as_secs_f64(),
-        plan: sim.plan.clone(),
-        rows,
-        frames,
-    })
 }
 
 /// The shape table as a polars frame.
@@ -159,7 +85,7 @@ fn plan_block(plan: &Plan) -> String {
 /// The Case A page.
 pub fn case_a_page(c: &CaseA, version: &str, wall: &str) -> String {
     let b = &c.plan.bodies[PARTICLE];
-    let ppd = ((b.lattice_extent_x() + b.spacing_m) / b.spacing_m).round();
+    let ppd = (b.width_m() / b.spacing_m).round();
     let table = shape_table(&c.rows).map(|df| markdown_table(&df, 3)).unwrap_or_default();
     let mut s = String::new();
     let _ = writeln!(s, "# Case A: 25 µm Cu on AISI 304 steel at 700 m/s\n");
@@ -207,7 +133,7 @@ pub fn write_case_a(dir: &Path, c: &CaseA) -> Result<(), ReportError> {
     .map_err(fig)?;
     let pts = |f: &dyn Fn(&ShapeRow) -> f64| c.rows.iter().map(|r| (r.time_ns, f(r))).collect::<Vec<_>>();
     let b = &c.plan.bodies[PARTICLE];
-    let d_um = (b.lattice_extent_x() + b.spacing_m) * 1e6;
+    let d_um = b.width_m() * 1e6;
     let series = [
         ("flattening ratio", pts(&|r| r.flattening_ratio)),
         ("height ratio", pts(&|r| r.height_ratio)),
@@ -223,52 +149,6 @@ pub fn write_case_a(dir: &Path, c: &CaseA) -> Result<(), ReportError> {
     );
     std::fs::write(dir.join("README.md"), page).map_err(|e| ReportError::Other(e.to_string()))?;
     Ok(())
-}
-
-/// Contents of a window.json.
-#[derive(Serialize)]
-pub struct WindowFile {
-    pub study: String,
-    pub v_cr_m_per_s: Option<f64>,
-    pub v_max_m_per_s: Option<f64>,
-    pub tolerance_m_per_s: f64,
-    pub particles_per_diameter: u32,
-    pub cohesive_zone: Option<scene::raw::CohesiveZone>,
-    pub criteria: Criteria,
-    pub runs: usize,
-    pub wall_time_s: f64,
-    pub version: String,
-    pub notes: Vec<String>,
-    pub evaluations: Vec<ImpactResult>,
-}
-
-/// Search the window of a study file (relative paths resolve from the crate root).
-pub fn run_window(path: &Path, overrides: &[String], data_dir: &Path) -> Result<(Scene, Window, f64), ReportError> {
-    let start = Instant::now();
-    let scene = scene::load(path, overrides)?;
-    scene::resolve(&scene, path, data_dir)?;
-    let settings = window_search::Settings::from_scene(&scene);
-    let eval = |v: f64| impact::judge_scene(&scene, path, data_dir, v, 1);
-    let w = window_search::search(&settings, &eval).map_err(ReportError::Other)?;
-    Ok((scene, w, start.elapsed().as_secs_f64()))
-}
-
-/// window.json of a window search.
-pub fn window_file(name: &str, scene: &Scene, w: &Window, wall: f64) -> WindowFile {
-    WindowFile {
-        study: name.to_string(),
-        v_cr_m_per_s: w.v_cr_m_per_s,
-        v_max_m_per_s: w.v_max_m_per_s,
-        tolerance_m_per_s: w.tolerance_m_per_s,
-        particles_per_diameter: scene.resolution.particles_per_diameter,
-        cohesive_zone: scene.contact.cohesive_zone.clone(),
-        criteria: Criteria::from_scene(scene),
-        runs: w.evaluations.len(),
-        wall_time_s: wall,
-        version: output::version(),
-        notes: w.notes.clone(),
-        evaluations: w.evaluations.clone(),
-    }
 }
 
 /// The A−R reconstruction for the Case B pair, fitted to the published A−R window.
@@ -301,7 +181,7 @@ fn show(v: Option<f64>, tol: f64, w: &Window, lower: bool) -> String {
 
 /// The window page for one or more window studies.
 pub fn window_page(
-    studies: &[(String, &Scene, &Window)],
+    studies: &[(&Study, &Window)],
     model: &ArModel,
     published: &[PublishedWindow],
     empirical: &[(String, f64, f64)],
@@ -313,14 +193,14 @@ pub fn window_page(
     let _ = writeln!(s, "Regenerated by `coldspray report`. Code version {version}; wall time {wall}.\n");
     let _ =
         writeln!(s, "| study | σ0 (Pa) | δc (m) | cells across | v_cr | v_max | runs |\n|---|---|---|---|---|---|---|");
-    for (name, scene, w) in studies {
-        let cz = scene.contact.cohesive_zone.as_ref();
+    for (study, w) in studies {
+        let (name, cz) = (&study.name, study.cohesive_zone());
         let _ = writeln!(
             s,
             "| {name} | {} | {} | {} | {} | {} | {} |",
             cz.map_or("—".into(), |c| format!("{:.3e}", c.sigma0_pa)),
             cz.map_or("—".into(), |c| format!("{:.3e}", c.delta_c_m)),
-            scene.resolution.particles_per_diameter,
+            study.particles_per_diameter(),
             show(w.v_cr_m_per_s, w.tolerance_m_per_s, w, true),
             show(w.v_max_m_per_s, w.tolerance_m_per_s, w, false),
             w.evaluations.len()
@@ -349,13 +229,14 @@ pub fn window_page(
         );
     }
     let _ = writeln!(s, "\n![rebound distance against speed, published windows, A−R reconstruction](window.png)\n");
-    for (name, scene, w) in studies {
+    for (study, w) in studies {
         let _ = writeln!(
             s,
-            "## {name}\n\n{}\n\nDeposition criterion: rebound distance {:.0} ns after first contact above {:.2} lattice spacings with no bond left = rebounded (see `study::impact`).\n",
-            scene.description,
-            scene.deposition.observe_after_contact_s * 1e9,
-            scene.deposition.rebound_threshold_spacings
+            "## {}\n\n{}\n\nDeposition criterion: rebound distance {:.0} ns after first contact above {:.2} lattice spacings with no bond left = rebounded (see `study::impact`).\n",
+            study.name,
+            study.description,
+            study.criteria.observe_after_contact_s * 1e9,
+            study.criteria.threshold_spacings
         );
         let _ = writeln!(
             s,
@@ -385,10 +266,11 @@ pub fn window_page(
 /// The convergence page (README.md) and the Pareto figure `converge.png`/`.svg`: the error of
 /// each observable against its Richardson estimate, against wall time, log–log (observables
 /// without an estimate are left out of the figure and say why in the table).
-pub fn write_converge(dir: &Path, name: &str, c: &crate::study::converge::Convergence) -> Result<(), ReportError> {
+/// `title` names the study and any `--set` overrides it ran with.
+pub fn write_converge(dir: &Path, title: &str, c: &crate::study::converge::Convergence) -> Result<(), ReportError> {
     use crate::study::converge::OBSERVABLES;
     let mut s = format!(
-        "# Run time against error: {name}\n\nObservables {:.0} ns after first contact; code {}.\n\n| cells across | particles | steps | wall (s) | {} |\n|---|---|---|---|{}\n",
+        "# Run time against error: {title}\n\nObservables {:.0} ns after first contact; code {}.\n\n| cells across | particles | steps | wall (s) | {} |\n|---|---|---|---|{}\n",
         c.after_contact_s * 1e9,
         output::version(),
         OBSERVABLES.join(" | "),
@@ -452,44 +334,16 @@ pub fn write_converge(dir: &Path, name: &str, c: &crate::study::converge::Conver
         .map_err(|e| ReportError::Other(format!("figure: {e}")))
 }
 
-/// One resolution of a window convergence study.
-#[derive(Clone, Debug, Serialize)]
-pub struct WindowLevel {
-    pub particles_per_diameter: u32,
-    pub particles: usize,
-    pub runs: usize,
-    pub wall_time_s: f64,
-    /// Bisection ends (m/s), `None` outside the range.
-    pub v_cr_m_per_s: Option<f64>,
-    pub v_max_m_per_s: Option<f64>,
-    pub tolerance_m_per_s: f64,
-    /// The ends interpolated in their last bracket (see `study::window::SmoothEnds`).
-    pub smooth: window_search::SmoothEnds,
-}
-
-impl WindowLevel {
-    pub fn new(n: u32, w: &Window, wall: f64) -> Self {
-        WindowLevel {
-            particles_per_diameter: n,
-            particles: w.evaluations.first().map_or(0, |e| e.particles),
-            runs: w.evaluations.len(),
-            wall_time_s: wall,
-            v_cr_m_per_s: w.v_cr_m_per_s,
-            v_max_m_per_s: w.v_max_m_per_s,
-            tolerance_m_per_s: w.tolerance_m_per_s,
-            smooth: w.smooth_ends(),
-        }
-    }
-}
+pub use crate::study::window::WindowLevel;
 
 /// The window convergence page: one row per resolution, ends with their tolerance, largest
 /// change between successive resolutions.
-pub fn window_converge_page(scene: &Scene, levels: &[WindowLevel]) -> String {
+pub fn window_converge_page(study: &Study, levels: &[WindowLevel]) -> String {
     let end = |v: Option<f64>| v.map_or("outside the range".to_string(), |v| format!("{v:.1}"));
     let mut s = format!(
         "# Window against resolution: {}\n\n{}\n\nCode {}. Ends are bisection midpoints known to ± the tolerance; \"interpolated\" is the continuous estimate used by calibration.\n\n| cells across | particles | runs | wall (s) | v_cr (m/s) | v_max (m/s) | ± (m/s) | v_max interpolated (m/s) |\n|---|---|---|---|---|---|---|---|\n",
-        scene.name,
-        scene.description,
+        study.name,
+        study.description,
         output::version()
     );
     for l in levels {
@@ -561,7 +415,7 @@ pub fn write_scaling(
 /// The shortcut table (shortcuts.csv through polars, README.md with the same table).
 pub fn write_shortcuts(
     dir: &Path,
-    scene: &Scene,
+    study: &Study,
     rows: &[crate::study::shortcuts::Row],
     bisection: Option<&crate::study::shortcuts::BisectionRow>,
 ) -> Result<(), ReportError> {
@@ -590,8 +444,8 @@ pub fn write_shortcuts(
     crate::study::table::write_csv(&mut df, &dir.join("shortcuts.csv"), 6).map_err(other)?;
     let mut page = format!(
         "# Shortcuts: time saved and change in the answer ({})\n\n{} particles across the diameter; code {}. Each row: the scene as written against one run without that shortcut (see `src/study/shortcuts.rs`). Relative change = |rebound distance with − without| / max(without, threshold). The early stop's answer is the outcome alone (decided exactly when it stops; its rebound distance is an extrapolation, error measured, no tolerance: \"—\").\n\n",
-        scene.name,
-        scene.resolution.particles_per_diameter,
+        study.name,
+        study.particles_per_diameter(),
         output::version()
     );
     page.push_str(&markdown_table(&df, 3));
@@ -609,58 +463,24 @@ pub fn write_shortcuts(
     std::fs::write(dir.join("README.md"), page).map_err(|e| ReportError::Other(e.to_string()))
 }
 
-/// A part of the reports, for `report --only`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Part {
-    CaseA,
-    Windows,
-    Calibrations,
-}
-
-/// Regenerate the reports into `out`: the parts in `only`, or all when it is empty.
-pub fn generate(out: &Path, data_dir: &Path, overrides: &[String], only: &[Part]) -> Result<Vec<PathBuf>, ReportError> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let wanted = |p: Part| only.is_empty() || only.contains(&p);
+/// The Case B reports of window searches already run (each with its wall time, s): every
+/// study's window.json and evaluations.csv in `out/<name>/`, and the window page with its figure
+/// in `out/al-steel-window/` (`wall_s`: the searches' total wall time, for the page).
+pub fn write_windows(
+    out: &Path,
+    data_dir: &Path,
+    studies: &[(Study, Window, f64)],
+    wall_s: f64,
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut written = Vec::new();
-    if wanted(Part::CaseA) {
-        let (_, plan) = scene::load_plan(&root.join("studies/cu-steel-700.toml"), overrides, data_dir)?;
-        let case_a = run_case_a(plan, 25e-9)?;
-        let dir = out.join("cu-steel-700");
-        write_case_a(&dir, &case_a)?;
-        written.push(dir);
-    }
-    if wanted(Part::Windows) {
-        written.extend(generate_windows(out, data_dir, overrides)?);
-    }
-    if wanted(Part::Calibrations) {
-        // Each calibration keeps its simulation cache in <out>/<name>/cache (out of git): a
-        // rerun on the same machine replays it.
-        for name in ["calibrate-cu-jc", "calibrate-al-steel"] {
-            let dir = out.join(name);
-            calibration::run_study(&root.join(format!("studies/{name}.toml")), overrides, data_dir, &dir)?;
-            written.push(dir);
-        }
-    }
-    Ok(written)
-}
-
-/// The window studies, their window.json and evaluations.csv, and the window page.
-fn generate_windows(out: &Path, data_dir: &Path, overrides: &[String]) -> Result<Vec<PathBuf>, ReportError> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut written = Vec::new();
-
-    let start = Instant::now();
-    let mut studies = Vec::new();
-    for name in ["al-steel-window", "al-steel-window-strong-adhesion", "al-steel-window-calibrated"] {
-        let (scene, w, wall) = run_window(&root.join(format!("studies/{name}.toml")), overrides, data_dir)?;
-        let dir = out.join(name);
+    for (study, w, wall) in studies {
+        let dir = out.join(&study.name);
         std::fs::create_dir_all(&dir).map_err(|e| ReportError::Other(e.to_string()))?;
-        output::write_json(&dir.join("window.json"), &window_file(name, &scene, &w, wall))?;
+        output::write_json(&dir.join("window.json"), &window_search::file(study, w, *wall))?;
         let mut df = crate::study::table::impacts(&w.evaluations).map_err(|e| ReportError::Other(e.to_string()))?;
         crate::study::table::write_csv(&mut df, &dir.join("evaluations.csv"), 6)
             .map_err(|e| ReportError::Other(e.to_string()))?;
         written.push(dir);
-        studies.push((name.to_string(), scene, w));
     }
     let (model, published) = ar_reconstruction(data_dir)?;
     let empirical: Vec<(String, f64, f64)> = ["al_pure"]
@@ -673,8 +493,8 @@ fn generate_windows(out: &Path, data_dir: &Path, overrides: &[String]) -> Result
     let dir = out.join("al-steel-window");
     let series: Vec<figures::WindowSeries> = studies
         .iter()
-        .map(|(name, _, w)| figures::WindowSeries {
-            name: name.as_str(),
+        .map(|(study, w, _)| figures::WindowSeries {
+            name: study.name.as_str(),
             points: w
                 .evaluations
                 .iter()
@@ -693,15 +513,8 @@ fn generate_windows(out: &Path, data_dir: &Path, overrides: &[String]) -> Result
         |r| figures::window(r, &series, &bars, &curve),
     )
     .map_err(fig)?;
-    let refs: Vec<(String, &Scene, &Window)> = studies.iter().map(|(n, s, w)| (n.clone(), s, w)).collect();
-    let page = window_page(
-        &refs,
-        &model,
-        &published,
-        &empirical,
-        &output::version(),
-        &format!("{:.0} s", start.elapsed().as_secs_f64()),
-    );
+    let refs: Vec<(&Study, &Window)> = studies.iter().map(|(s, w, _)| (s, w)).collect();
+    let page = window_page(&refs, &model, &published, &empirical, &output::version(), &format!("{wall_s:.0} s"));
     std::fs::write(dir.join("README.md"), page).map_err(|e| ReportError::Other(e.to_string()))?;
     Ok(written)
 }

@@ -5,8 +5,10 @@ pub mod geometry;
 pub mod materials;
 pub mod params;
 pub mod raw;
+pub mod study;
 
 pub use raw::Scene;
+pub use study::Study;
 
 use crate::sph::plan::{self, BodyPlan, Plan};
 use crate::sph::tensor::Vec2;

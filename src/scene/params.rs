@@ -19,6 +19,9 @@ pub struct Param {
     pub description: &'static str,
     /// Read the value from a scene (`None` when the section or optional field is absent).
     pub get: fn(&Scene) -> Option<f64>,
+    /// Write the value into a scene; `false` when its section is absent (the scene does not use
+    /// the term). Integer fields truncate: [`set`] refuses a value that does not read back.
+    pub set: fn(&mut Scene, f64) -> bool,
 }
 
 /// Every numeric value of a scene.
@@ -30,6 +33,10 @@ pub static PARAMS: &[Param] = &[
         max: 0.1,
         description: "particle diameter D (a bar's width)",
         get: |s| Some(s.particle.diameter_m),
+        set: |s, v| {
+            s.particle.diameter_m = v;
+            true
+        },
     },
     Param {
         path: "particle.velocity_m_per_s",
@@ -38,6 +45,10 @@ pub static PARAMS: &[Param] = &[
         max: 3000.0,
         description: "impact speed, towards the substrate",
         get: |s| Some(s.particle.velocity_m_per_s),
+        set: |s, v| {
+            s.particle.velocity_m_per_s = v;
+            true
+        },
     },
     Param {
         path: "particle.length_m",
@@ -46,6 +57,10 @@ pub static PARAMS: &[Param] = &[
         max: 1.0,
         description: "length of a bar-shaped particle along the impact direction",
         get: |s| s.particle.length_m,
+        set: |s, v| {
+            s.particle.length_m = Some(v);
+            true
+        },
     },
     Param {
         path: "particle.gap_spacings",
@@ -54,6 +69,10 @@ pub static PARAMS: &[Param] = &[
         max: 1000.0,
         description: "gap between particle and substrate surfaces (below 0 the bodies would overlap)",
         get: |s| Some(s.particle.gap_spacings),
+        set: |s, v| {
+            s.particle.gap_spacings = v;
+            true
+        },
     },
     Param {
         path: "particle.initial_temperature_k",
@@ -62,6 +81,10 @@ pub static PARAMS: &[Param] = &[
         max: 5000.0,
         description: "initial particle temperature",
         get: |s| s.particle.initial_temperature_k,
+        set: |s, v| {
+            s.particle.initial_temperature_k = Some(v);
+            true
+        },
     },
     Param {
         path: "substrate.width_diameters",
@@ -70,6 +93,10 @@ pub static PARAMS: &[Param] = &[
         max: 100.0,
         description: "substrate width",
         get: |s| Some(s.substrate.width_diameters),
+        set: |s, v| {
+            s.substrate.width_diameters = v;
+            true
+        },
     },
     Param {
         path: "substrate.height_diameters",
@@ -78,6 +105,10 @@ pub static PARAMS: &[Param] = &[
         max: 100.0,
         description: "substrate height",
         get: |s| Some(s.substrate.height_diameters),
+        set: |s, v| {
+            s.substrate.height_diameters = v;
+            true
+        },
     },
     Param {
         path: "substrate.fixed_layers",
@@ -86,6 +117,10 @@ pub static PARAMS: &[Param] = &[
         max: 20.0,
         description: "rows of fixed particles at the substrate bottom",
         get: |s| Some(s.substrate.fixed_layers as f64),
+        set: |s, v| {
+            s.substrate.fixed_layers = v as u32;
+            true
+        },
     },
     Param {
         path: "substrate.initial_temperature_k",
@@ -94,6 +129,10 @@ pub static PARAMS: &[Param] = &[
         max: 5000.0,
         description: "initial substrate temperature",
         get: |s| s.substrate.initial_temperature_k,
+        set: |s, v| {
+            s.substrate.initial_temperature_k = Some(v);
+            true
+        },
     },
     Param {
         path: "resolution.particles_per_diameter",
@@ -102,6 +141,10 @@ pub static PARAMS: &[Param] = &[
         max: 400.0,
         description: "lattice cells across the particle diameter",
         get: |s| Some(s.resolution.particles_per_diameter as f64),
+        set: |s, v| {
+            s.resolution.particles_per_diameter = v as u32;
+            true
+        },
     },
     Param {
         path: "resolution.smoothing_length_over_spacing",
@@ -110,6 +153,10 @@ pub static PARAMS: &[Param] = &[
         max: 3.0,
         description: "smoothing length over lattice spacing (below 1 the kernel sees too few neighbours)",
         get: |s| Some(s.resolution.smoothing_length_over_spacing),
+        set: |s, v| {
+            s.resolution.smoothing_length_over_spacing = v;
+            true
+        },
     },
     Param {
         path: "time.end_time_s",
@@ -118,6 +165,10 @@ pub static PARAMS: &[Param] = &[
         max: 1e-3,
         description: "end time",
         get: |s| Some(s.time.end_time_s),
+        set: |s, v| {
+            s.time.end_time_s = v;
+            true
+        },
     },
     Param {
         path: "time.courant",
@@ -126,6 +177,10 @@ pub static PARAMS: &[Param] = &[
         max: 10.0,
         description: "Courant number C in Δt ≤ C h/(c + |v|) (above 1 a run will diverge)",
         get: |s| Some(s.time.courant),
+        set: |s, v| {
+            s.time.courant = v;
+            true
+        },
     },
     Param {
         path: "time.acceleration_factor",
@@ -134,6 +189,10 @@ pub static PARAMS: &[Param] = &[
         max: 10.0,
         description: "factor a in Δt ≤ a sqrt(h/|dv/dt|)",
         get: |s| Some(s.time.acceleration_factor),
+        set: |s, v| {
+            s.time.acceleration_factor = v;
+            true
+        },
     },
     Param {
         path: "time.max_steps",
@@ -142,6 +201,10 @@ pub static PARAMS: &[Param] = &[
         max: 1e9,
         description: "step limit",
         get: |s| Some(s.time.max_steps as f64),
+        set: |s, v| {
+            s.time.max_steps = v as u64;
+            true
+        },
     },
     Param {
         path: "time.max_energy_drift",
@@ -150,6 +213,10 @@ pub static PARAMS: &[Param] = &[
         max: 1e3,
         description: "energy drift at which a run stops with a diagnosis",
         get: |s| Some(s.time.max_energy_drift),
+        set: |s, v| {
+            s.time.max_energy_drift = v;
+            true
+        },
     },
     Param {
         path: "output.snapshot_interval_s",
@@ -158,6 +225,10 @@ pub static PARAMS: &[Param] = &[
         max: 1.0,
         description: "interval between VTK snapshots",
         get: |s| Some(s.output.snapshot_interval_s),
+        set: |s, v| {
+            s.output.snapshot_interval_s = v;
+            true
+        },
     },
     Param {
         path: "output.history_interval_s",
@@ -166,6 +237,10 @@ pub static PARAMS: &[Param] = &[
         max: 1.0,
         description: "interval between time-history rows",
         get: |s| Some(s.output.history_interval_s),
+        set: |s, v| {
+            s.output.history_interval_s = v;
+            true
+        },
     },
     Param {
         path: "artificial_viscosity.alpha",
@@ -174,6 +249,7 @@ pub static PARAMS: &[Param] = &[
         max: 10.0,
         description: "linear artificial-viscosity coefficient α",
         get: |s| s.artificial_viscosity.as_ref().map(|a| a.alpha),
+        set: |s, v| s.artificial_viscosity.as_mut().map(|a| a.alpha = v).is_some(),
     },
     Param {
         path: "artificial_viscosity.beta",
@@ -182,6 +258,7 @@ pub static PARAMS: &[Param] = &[
         max: 10.0,
         description: "quadratic artificial-viscosity coefficient β",
         get: |s| s.artificial_viscosity.as_ref().map(|a| a.beta),
+        set: |s, v| s.artificial_viscosity.as_mut().map(|a| a.beta = v).is_some(),
     },
     Param {
         path: "artificial_stress.epsilon",
@@ -190,6 +267,7 @@ pub static PARAMS: &[Param] = &[
         max: 1.0,
         description: "artificial-stress fraction ε",
         get: |s| s.artificial_stress.as_ref().map(|a| a.epsilon),
+        set: |s, v| s.artificial_stress.as_mut().map(|a| a.epsilon = v).is_some(),
     },
     Param {
         path: "artificial_stress.exponent",
@@ -198,6 +276,7 @@ pub static PARAMS: &[Param] = &[
         max: 12.0,
         description: "artificial-stress exponent n",
         get: |s| s.artificial_stress.as_ref().map(|a| a.exponent as f64),
+        set: |s, v| s.artificial_stress.as_mut().map(|a| a.exponent = v as i32).is_some(),
     },
     Param {
         path: "thermal.taylor_quinney",
@@ -206,6 +285,7 @@ pub static PARAMS: &[Param] = &[
         max: 1.0,
         description: "Taylor–Quinney fraction β of plastic work turned into heat",
         get: |s| s.thermal.as_ref().map(|t| t.taylor_quinney),
+        set: |s, v| s.thermal.as_mut().map(|t| t.taylor_quinney = v).is_some(),
     },
     Param {
         path: "contact.cohesive_zone.sigma0_pa",
@@ -214,6 +294,7 @@ pub static PARAMS: &[Param] = &[
         max: 1e10,
         description: "cohesive traction σ0 of the Dugdale–Barenblatt zone (seed ~1e7)",
         get: |s| s.contact.cohesive_zone.as_ref().map(|c| c.sigma0_pa),
+        set: |s, v| s.contact.cohesive_zone.as_mut().map(|c| c.sigma0_pa = v).is_some(),
     },
     Param {
         path: "contact.cohesive_zone.delta_c_m",
@@ -222,6 +303,7 @@ pub static PARAMS: &[Param] = &[
         max: 1e-4,
         description: "critical opening δc of the cohesive zone (seed ~1e-8)",
         get: |s| s.contact.cohesive_zone.as_ref().map(|c| c.delta_c_m),
+        set: |s, v| s.contact.cohesive_zone.as_mut().map(|c| c.delta_c_m = v).is_some(),
     },
     Param {
         path: "contact.cohesive_zone.shear_ratio",
@@ -230,6 +312,7 @@ pub static PARAMS: &[Param] = &[
         max: 10.0,
         description: "mode-mixity weight β of the cohesive zone: shear strength β σ0, slip limit δc/β (default 1)",
         get: |s| s.contact.cohesive_zone.as_ref().map(|c| c.shear_ratio),
+        set: |s, v| s.contact.cohesive_zone.as_mut().map(|c| c.shear_ratio = v).is_some(),
     },
     Param {
         path: "deposition.observe_after_contact_s",
@@ -238,6 +321,10 @@ pub static PARAMS: &[Param] = &[
         max: 1e-5,
         description: "time after first contact at which the rebound distance is taken",
         get: |s| Some(s.deposition.observe_after_contact_s),
+        set: |s, v| {
+            s.deposition.observe_after_contact_s = v;
+            true
+        },
     },
     Param {
         path: "deposition.rebound_threshold_spacings",
@@ -246,6 +333,10 @@ pub static PARAMS: &[Param] = &[
         max: 100.0,
         description: "rebound distance above which a particle has rebounded, in lattice spacings",
         get: |s| Some(s.deposition.rebound_threshold_spacings),
+        set: |s, v| {
+            s.deposition.rebound_threshold_spacings = v;
+            true
+        },
     },
     Param {
         path: "window.from_m_per_s",
@@ -254,6 +345,10 @@ pub static PARAMS: &[Param] = &[
         max: 1e4,
         description: "lowest speed of the window search (below window.to_m_per_s)",
         get: |s| Some(s.window.from_m_per_s),
+        set: |s, v| {
+            s.window.from_m_per_s = v;
+            true
+        },
     },
     Param {
         path: "window.to_m_per_s",
@@ -262,6 +357,10 @@ pub static PARAMS: &[Param] = &[
         max: 1e4,
         description: "highest speed of the window search",
         get: |s| Some(s.window.to_m_per_s),
+        set: |s, v| {
+            s.window.to_m_per_s = v;
+            true
+        },
     },
     Param {
         path: "window.scan_points",
@@ -270,6 +369,10 @@ pub static PARAMS: &[Param] = &[
         max: 200.0,
         description: "speeds of the window's bracketing scan",
         get: |s| Some(s.window.scan_points as f64),
+        set: |s, v| {
+            s.window.scan_points = v as u32;
+            true
+        },
     },
     Param {
         path: "window.tolerance_m_per_s",
@@ -278,6 +381,10 @@ pub static PARAMS: &[Param] = &[
         max: 1e3,
         description: "half-width to which each window end is bisected",
         get: |s| Some(s.window.tolerance_m_per_s),
+        set: |s, v| {
+            s.window.tolerance_m_per_s = v;
+            true
+        },
     },
 ];
 
@@ -444,5 +551,83 @@ pub fn check_scene(path: &Path, scene: &Scene) -> Result<(), SceneError> {
             }
         }
     }
+    Ok(())
+}
+
+/// The material values a scene may override, as `materials.<name>.<key>` (key as in the scene).
+const MATERIAL_OVERRIDES: [&str; 7] = [
+    "density_kg_per_m3",
+    "shear_modulus_pa",
+    "johnson_cook.a_pa",
+    "johnson_cook.b_pa",
+    "johnson_cook.n",
+    "johnson_cook.c",
+    "johnson_cook.m",
+];
+
+/// Bounds `(min, max)` of the value at dotted `path` in `scene`, if it can be set there: a scene
+/// value of [`PARAMS`] whose section the scene has, or a material override
+/// (`materials.<name>.<key>`, see `MATERIAL_OVERRIDES`) of a material that a body uses. The error
+/// says why not.
+pub fn settable(scene: &Scene, path: &str) -> Result<(f64, f64), String> {
+    if let Some(meta) = PARAMS.iter().find(|m| m.path == path) {
+        return match (meta.get)(scene) {
+            Some(_) => Ok((meta.min, meta.max)),
+            None if meta.path.ends_with("length_m") || meta.path.ends_with("initial_temperature_k") => {
+                Ok((meta.min, meta.max))
+            }
+            None => Err(format!("'{path}' belongs to a term this scene does not use")),
+        };
+    }
+    let Some(rest) = path.strip_prefix("materials.") else {
+        return Err(format!("'{path}' is not a scene value that can be set (see `coldspray params`)"));
+    };
+    let (name, key) = rest.split_once('.').unwrap_or((rest, ""));
+    if name != scene.particle.material && name != scene.substrate.material {
+        return Err(format!("no body uses material '{name}'"));
+    }
+    if !MATERIAL_OVERRIDES.contains(&key) {
+        return Err(format!(
+            "'{path}' is not a material value a scene can override; allowed: {}",
+            MATERIAL_OVERRIDES.join(", ")
+        ));
+    }
+    let meta = MATERIAL_PARAMS.iter().find(|m| m.key == override_key(key)).expect("every override is in the table");
+    Ok((meta.min, meta.max))
+}
+
+/// Write `value` at dotted `path` into `scene`, through the same table that validates it: the
+/// path must be [`settable`], the value inside its range and, for an integer field, an integer.
+/// The scene as a whole is validated again when it is resolved.
+pub fn set(scene: &mut Scene, path: &str, value: f64) -> Result<(), String> {
+    let (min, max) = settable(scene, path)?;
+    if !(value >= min && value <= max) {
+        return Err(format!("{value} is out of range: '{path}' must lie in [{min:e}, {max:e}]"));
+    }
+    if let Some(meta) = PARAMS.iter().find(|m| m.path == path) {
+        (meta.set)(scene, value);
+        if (meta.get)(scene) != Some(value) {
+            return Err(format!("{value} is not an integer: '{path}' takes whole numbers"));
+        }
+        return Ok(());
+    }
+    let rest = path.strip_prefix("materials.").expect("settable checked the prefix");
+    let (name, key) = rest.split_once('.').expect("settable checked the key");
+    let o = scene.materials.entry(name.to_string()).or_default();
+    let slot = match key {
+        "density_kg_per_m3" => &mut o.density_kg_per_m3,
+        "shear_modulus_pa" => &mut o.shear_modulus_pa,
+        k => {
+            let j = o.johnson_cook.get_or_insert_with(Default::default);
+            match k {
+                "johnson_cook.a_pa" => &mut j.a_pa,
+                "johnson_cook.b_pa" => &mut j.b_pa,
+                "johnson_cook.n" => &mut j.n,
+                "johnson_cook.c" => &mut j.c,
+                _ => &mut j.m,
+            }
+        }
+    };
+    *slot = Some(value);
     Ok(())
 }

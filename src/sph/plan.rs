@@ -46,6 +46,13 @@ impl BodyPlan {
         hi - lo
     }
 
+    /// Width of the body (m): the lattice width plus one spacing (each particle stands for a
+    /// cell of one spacing). For the particle of a study this is its diameter D as the lattice
+    /// resolves it, the length every shape ratio is taken over.
+    pub fn width_m(&self) -> f64 {
+        self.lattice_extent_x() + self.spacing_m
+    }
+
     pub fn new(
         name: &str,
         material: Material,

@@ -97,7 +97,7 @@ pub fn run(
     for &n in resolutions {
         let start = Instant::now();
         let plan = plan_for(n);
-        let d = plan.bodies[observables::PARTICLE].lattice_extent_x() + plan.bodies[observables::PARTICLE].spacing_m;
+        let d = plan.bodies[observables::PARTICLE].width_m();
         let speed = -plan.bodies[observables::PARTICLE].velocity_m_per_s[1];
         let (sim, _) = impact::run_past_contact(plan, after_contact_s, true)?;
         let o = observables::impact(&sim);

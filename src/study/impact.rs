@@ -31,30 +31,7 @@ use crate::sph::{Plan, Simulation, SimulationError};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// How a run is judged.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-pub struct Criteria {
-    /// Time after first contact at which the rebound distance is taken (s).
-    pub observe_after_contact_s: f64,
-    /// Rebound distance above which the particle counts as rebounded, in lattice spacings.
-    pub threshold_spacings: f64,
-    /// Stop as soon as a rebound is decided.
-    pub early_stop: bool,
-    /// Skip the free flight before contact exactly.
-    pub skip_free_flight: bool,
-}
-
-impl Criteria {
-    /// The criterion written in a scene's `[deposition]` section.
-    pub fn from_scene(scene: &crate::scene::Scene) -> Self {
-        Criteria {
-            observe_after_contact_s: scene.deposition.observe_after_contact_s,
-            threshold_spacings: scene.deposition.rebound_threshold_spacings,
-            early_stop: scene.deposition.early_stop,
-            skip_free_flight: scene.deposition.skip_free_flight,
-        }
-    }
-}
+pub use crate::scene::study::Criteria;
 
 /// Deposited or rebounded.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
@@ -279,20 +256,4 @@ pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulatio
         wall_time_s: start.elapsed().as_secs_f64(),
     };
     Ok((sim, result))
-}
-
-/// Judge one impact of `scene` (as written, with its path for messages) at `speed` (m/s), on a
-/// pool of `threads` threads.
-pub fn judge_scene(
-    scene: &crate::scene::Scene,
-    path: &std::path::Path,
-    data_dir: &std::path::Path,
-    speed: f64,
-    threads: usize,
-) -> Result<ImpactResult, String> {
-    let mut s = scene.clone();
-    s.particle.velocity_m_per_s = speed;
-    let plan = crate::scene::resolve(&s, path, data_dir).map_err(|e| e.to_string())?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
-    pool.install(|| run(plan, &Criteria::from_scene(&s))).map_err(|e: SimulationError| format!("at {speed} m/s: {e}"))
 }

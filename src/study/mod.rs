@@ -2,6 +2,7 @@
 //! comparisons, convergence, stability, benchmarks.
 
 pub mod bench;
+pub mod case_a;
 pub mod converge;
 pub mod impact;
 pub mod observables;
@@ -12,3 +13,15 @@ pub mod stress;
 pub mod table;
 pub mod trends;
 pub mod window;
+
+use crate::scene::SceneError;
+use crate::sph::SimulationError;
+
+/// Why a study stopped: its scene (or a variant of it) is invalid, or one of its runs stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error("at {speed_m_per_s} m/s: {error}")]
+    Simulation { speed_m_per_s: f64, error: SimulationError },
+}

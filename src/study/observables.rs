@@ -30,9 +30,7 @@ pub struct Impact {
     pub contact_length_m: f64,
 }
 
-/// Index of the particle body and of the substrate body in a scene's plan.
-pub const PARTICLE: usize = 0;
-pub const SUBSTRATE: usize = 1;
+pub use crate::scene::study::{PARTICLE, SUBSTRATE};
 
 /// Whether each particle of `body` belongs to the body's largest connected piece, linking two
 /// particles when they lie within the kernel support (2h). Jetting tears off small fragments;
@@ -92,7 +90,7 @@ pub fn attached_extent(sim: &Simulation, body: usize) -> (Vec2, Vec2) {
 pub fn impact(sim: &Simulation) -> Impact {
     let bodies = &sim.particles.bodies;
     let particle = &bodies[PARTICLE];
-    let d0 = sim.plan.bodies[PARTICLE].lattice_extent_x() + particle.spacing_m;
+    let d0 = sim.plan.bodies[PARTICLE].width_m();
     let (lo, hi) = attached_extent(sim, PARTICLE);
     let (centre, velocity) = diagnostics::body_centre(sim, PARTICLE);
     let (crater_depth_m, crater_width_m) = if bodies.len() > SUBSTRATE {

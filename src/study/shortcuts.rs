@@ -30,11 +30,12 @@
 //! runs of a sweep at a spacing of twice the tolerance (the same resolution of the ends), so the
 //! ends agree to ± the tolerance by construction; time saved counts runs.
 
+use super::StudyError;
 use super::impact::{self, Criteria, ImpactResult, Outcome};
-use super::window::Settings;
-use crate::scene::{self, Scene};
+use super::window::WindowSettings;
+use crate::scene::Study;
+use crate::sph::Plan;
 use serde::Serialize;
-use std::path::Path;
 
 /// One shortcut at one speed.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -84,33 +85,31 @@ fn row(shortcut: &'static str, with: &ImpactResult, without: &ImpactResult, tole
     }
 }
 
-/// Measure every shortcut the scene takes at each speed (m/s).
-pub fn measure(scene: &Scene, path: &Path, data_dir: &Path, speeds: &[f64]) -> Result<Vec<Row>, String> {
-    let run = |s: &Scene, criteria: &Criteria, v: f64| -> Result<ImpactResult, String> {
-        let mut s = s.clone();
-        s.particle.velocity_m_per_s = v;
-        let plan = scene::resolve(&s, path, data_dir).map_err(|e| e.to_string())?;
-        impact::run(plan, criteria).map_err(|e| format!("at {v} m/s: {e}"))
+/// Measure every shortcut the study takes at each speed (m/s).
+pub fn measure(study: &Study, speeds: &[f64]) -> Result<Vec<Row>, StudyError> {
+    let run = |plan: Plan, criteria: &Criteria, v: f64| -> Result<ImpactResult, StudyError> {
+        impact::run(plan, criteria).map_err(|error| StudyError::Simulation { speed_m_per_s: v, error })
     };
-    let criteria = Criteria::from_scene(scene);
-    let conducts = scene.thermal.as_ref().is_some_and(|t| t.conduction);
+    let criteria = study.criteria;
+    let conducts = study.plan.thermal.is_some_and(|t| t.conduction);
     let mut rows = Vec::new();
     for &v in speeds {
-        let reference = run(scene, &criteria, v)?;
+        let plan = study.plan_at_speed(v)?;
+        let reference = run(plan.clone(), &criteria, v)?;
         if criteria.skip_free_flight {
-            let full = run(scene, &Criteria { skip_free_flight: false, ..criteria }, v)?;
+            let full = run(plan.clone(), &Criteria { skip_free_flight: false, ..criteria }, v)?;
             rows.push(row("free_flight", &reference, &full, Some(TOLERANCE)));
         }
         if criteria.early_stop {
-            let full = run(scene, &Criteria { early_stop: false, ..criteria }, v)?;
+            let full = run(plan.clone(), &Criteria { early_stop: false, ..criteria }, v)?;
             rows.push(row("early_stop", &reference, &full, None));
         }
         if conducts {
-            let mut s = scene.clone();
-            if let Some(t) = s.thermal.as_mut() {
+            let mut without = plan;
+            if let Some(t) = without.thermal.as_mut() {
                 t.conduction = false;
             }
-            let without_pass = run(&s, &criteria, v)?;
+            let without_pass = run(without, &criteria, v)?;
             rows.push(row("no_heat_conduction", &without_pass, &reference, None));
         }
     }
@@ -127,7 +126,7 @@ pub struct BisectionRow {
 }
 
 /// The bisection row of a window search with `settings` that took `runs_bisection` runs.
-pub fn bisection_row(s: &Settings, runs_bisection: usize) -> BisectionRow {
+pub fn bisection_row(s: &WindowSettings, runs_bisection: usize) -> BisectionRow {
     let runs_sweep = ((s.to_m_per_s - s.from_m_per_s) / (2.0 * s.tolerance_m_per_s)).ceil() as usize + 1;
     BisectionRow {
         runs_bisection,

@@ -13,30 +13,15 @@
 //! Runs are independent, so the scan runs its speeds in parallel and the two bisections run side
 //! by side, each run on one thread (one level of parallelism). Every evaluation is kept.
 
-use super::impact::{ImpactResult, Outcome};
+use super::StudyError;
+use super::impact::{self, ImpactResult, Outcome};
+use super::observables::PARTICLE;
+use crate::scene::{SceneError, Study};
+use crate::sph::Plan;
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// Search settings.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-pub struct Settings {
-    pub from_m_per_s: f64,
-    pub to_m_per_s: f64,
-    pub scan_points: usize,
-    pub tolerance_m_per_s: f64,
-}
-
-impl Settings {
-    /// The search written in a scene's `[window]` section.
-    pub fn from_scene(scene: &crate::scene::Scene) -> Self {
-        Settings {
-            from_m_per_s: scene.window.from_m_per_s,
-            to_m_per_s: scene.window.to_m_per_s,
-            scan_points: scene.window.scan_points as usize,
-            tolerance_m_per_s: scene.window.tolerance_m_per_s,
-        }
-    }
-}
+pub use crate::scene::study::WindowSettings;
 
 /// Result of a window search.
 #[derive(Clone, Debug, Serialize)]
@@ -46,15 +31,81 @@ pub struct Window {
     /// Highest speed that deposits (m/s); `None` when no such end lies inside the range.
     pub v_max_m_per_s: Option<f64>,
     pub tolerance_m_per_s: f64,
-    pub settings: Settings,
+    pub settings: WindowSettings,
     /// Every run, sorted by speed.
     pub evaluations: Vec<ImpactResult>,
     pub notes: Vec<String>,
 }
 
-/// Find the window with `eval(speed)` judging one impact.
+/// Contents of a window.json: the ends, the study's resolution, cohesive zone and criteria, and
+/// every evaluation.
+#[derive(Serialize)]
+pub struct WindowFile {
+    pub study: String,
+    pub v_cr_m_per_s: Option<f64>,
+    pub v_max_m_per_s: Option<f64>,
+    pub tolerance_m_per_s: f64,
+    pub particles_per_diameter: u32,
+    pub cohesive_zone: Option<crate::scene::raw::CohesiveZone>,
+    pub criteria: crate::scene::study::Criteria,
+    pub runs: usize,
+    pub wall_time_s: f64,
+    pub version: String,
+    pub notes: Vec<String>,
+    pub evaluations: Vec<ImpactResult>,
+}
+
+/// The window.json of a search of `study` that took `wall_s` seconds.
+pub fn file(study: &Study, w: &Window, wall_s: f64) -> WindowFile {
+    WindowFile {
+        study: study.name.clone(),
+        v_cr_m_per_s: w.v_cr_m_per_s,
+        v_max_m_per_s: w.v_max_m_per_s,
+        tolerance_m_per_s: w.tolerance_m_per_s,
+        particles_per_diameter: study.particles_per_diameter(),
+        cohesive_zone: study.cohesive_zone().cloned(),
+        criteria: study.criteria,
+        runs: w.evaluations.len(),
+        wall_time_s: wall_s,
+        version: crate::output::version(),
+        notes: w.notes.clone(),
+        evaluations: w.evaluations.clone(),
+    }
+}
+
+/// Search the window of `study`: each speed's plan judged by [`impact::run`] with the study's
+/// criteria, `progress` told of every finished run. The one window driver of the CLI, the
+/// reports and (through [`run_with`]) the calibration.
+pub fn run(study: &Study, progress: &(dyn Fn(&ImpactResult) + Sync)) -> Result<Window, StudyError> {
+    let judge = |plan: Plan| {
+        let speed_m_per_s = -plan.bodies[PARTICLE].velocity_m_per_s[1];
+        impact::run(plan, &study.criteria).map_err(|error| StudyError::Simulation { speed_m_per_s, error })
+    };
+    run_with(study, &judge, progress)
+}
+
+/// [`run`] with another judgement of a plan (the calibration's cached one). Parallelism has one
+/// rule here: the runs are the parallel level (scan speeds at once, the two bisections side by
+/// side), and each run gets a pool of one thread, whatever `judge` does.
+pub fn run_with<E: Send + From<SceneError>>(
+    study: &Study,
+    judge: &(dyn Fn(Plan) -> Result<ImpactResult, E> + Sync),
+    progress: &(dyn Fn(&ImpactResult) + Sync),
+) -> Result<Window, E> {
+    let one = |speed: f64| -> Result<ImpactResult, E> {
+        let plan = study.plan_at_speed(speed)?;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool builds");
+        let r = pool.install(|| judge(plan))?;
+        progress(&r);
+        Ok(r)
+    };
+    search(&study.window, &one)
+}
+
+/// Find the window with `eval(speed)` judging one impact (the bracketing and bisection of the
+/// module header; [`run`] wires it to a study).
 pub fn search<E: Send>(
-    settings: &Settings,
+    settings: &WindowSettings,
     eval: &(dyn Fn(f64) -> Result<ImpactResult, E> + Sync),
 ) -> Result<Window, E> {
     let n = settings.scan_points.max(2);
@@ -173,6 +224,36 @@ impl Window {
             v_cr_m_per_s: self.v_cr_m_per_s.map_or(self.settings.from_m_per_s, |v| crossing(v, Outcome::Rebounded)),
             v_max_m_per_s: self.v_max_m_per_s.map_or(self.settings.to_m_per_s, |v| crossing(v, Outcome::Deposited)),
             missing_margin: 0.0,
+        }
+    }
+}
+
+/// One resolution of a window convergence study.
+#[derive(Clone, Debug, Serialize)]
+pub struct WindowLevel {
+    pub particles_per_diameter: u32,
+    pub particles: usize,
+    pub runs: usize,
+    pub wall_time_s: f64,
+    /// Bisection ends (m/s), `None` outside the range.
+    pub v_cr_m_per_s: Option<f64>,
+    pub v_max_m_per_s: Option<f64>,
+    pub tolerance_m_per_s: f64,
+    /// The ends interpolated in their last bracket (see `study::window::SmoothEnds`).
+    pub smooth: SmoothEnds,
+}
+
+impl WindowLevel {
+    pub fn new(n: u32, w: &Window, wall: f64) -> Self {
+        WindowLevel {
+            particles_per_diameter: n,
+            particles: w.evaluations.first().map_or(0, |e| e.particles),
+            runs: w.evaluations.len(),
+            wall_time_s: wall,
+            v_cr_m_per_s: w.v_cr_m_per_s,
+            v_max_m_per_s: w.v_max_m_per_s,
+            tolerance_m_per_s: w.tolerance_m_per_s,
+            smooth: w.smooth_ends(),
         }
     }
 }

@@ -4,7 +4,7 @@
 use super::common;
 use coldspray::calibrate::{self, Problem};
 use coldspray::report;
-use coldspray::scene::{self, materials};
+use coldspray::scene::{self, Study, materials};
 
 fn problem(text: &str, cache: &std::path::Path) -> Problem {
     let path = common::root("studies/calibrate-cu-jc.toml");
@@ -64,8 +64,9 @@ fn parameters_of_unused_terms_are_refused() {
         ("materials.cu_ofhc.johnson_cook.a_pa", "particle.colour"),
     ] {
         let text = base.replacen(&format!("path = \"{bad}\""), &format!("path = \"{needle}\""), 1);
-        let scene = scene::parse(&path, &text, &[]).unwrap();
-        let err = calibrate::parameters(&scene, &path).expect_err("must be refused").to_string();
+        let study =
+            Study::from_scene(scene::parse(&path, &text, &[]).unwrap(), &path, &materials::default_data_dir()).unwrap();
+        let err = calibrate::parameters(&study).expect_err("must be refused").to_string();
         assert!(err.contains("calibration.parameters[0]"), "{err}");
     }
 }
@@ -91,8 +92,8 @@ fn judged(speed: f64, distance: f64) -> coldspray::study::impact::ImpactResult {
 /// both ends sit at the speed of smallest margin and that margin is reported.
 #[test]
 fn smooth_window_ends_are_the_margin_zeros() {
-    use coldspray::study::window::{Settings, search};
-    let settings = Settings { from_m_per_s: 300.0, to_m_per_s: 1200.0, scan_points: 7, tolerance_m_per_s: 5.0 };
+    use coldspray::study::window::{WindowSettings, search};
+    let settings = WindowSettings { from_m_per_s: 300.0, to_m_per_s: 1200.0, scan_points: 7, tolerance_m_per_s: 5.0 };
     let (v1, v2) = (412.7, 640.3);
     let eval = |v: f64| -> Result<_, ()> { Ok(judged(v, 1.0 + ((v1 - v).max(v - v2)) / 100.0)) };
     let w = search(&settings, &eval).unwrap();
@@ -211,7 +212,7 @@ fn profile_target_is_zero_on_its_own_boundary() {
         &["resolution.particles_per_diameter=8", "particle.velocity_m_per_s=700"],
     );
     let body = &plan.bodies[observables::PARTICLE];
-    let d = body.lattice_extent_x() + body.spacing_m;
+    let d = body.width_m();
     let (sim, _) = impact::run_past_contact(plan, 40e-9, true).unwrap();
     let points: Vec<String> =
         profile::boundary(&sim, observables::PARTICLE, d).iter().map(|q| format!("[{:e}, {:e}]", q.x, q.y)).collect();

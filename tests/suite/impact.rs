@@ -2,7 +2,7 @@
 //! flight, early stop on a decided rebound, conduction dropped) leaving the answer unchanged.
 
 use super::common;
-use coldspray::scene::{self, materials};
+use coldspray::scene::{Study, materials};
 use coldspray::sph::Simulation;
 use coldspray::sph::tensor::Vec2;
 use coldspray::study::impact::{self, Criteria, Surface};
@@ -52,8 +52,9 @@ fn shape_measures_of_the_undeformed_scene() {
 #[test]
 fn shortcuts_stay_within_their_tolerance() {
     let path = common::root("studies/al-steel-window.toml");
-    let scene = scene::load(&path, &["resolution.particles_per_diameter=10".into()]).unwrap();
-    let rows = shortcuts::measure(&scene, &path, &materials::default_data_dir(), &[450.0, 900.0]).unwrap();
+    let study =
+        Study::load(&path, &["resolution.particles_per_diameter=10".into()], &materials::default_data_dir()).unwrap();
+    let rows = shortcuts::measure(&study, &[450.0, 900.0]).unwrap();
     assert_eq!(rows.len(), 6, "three shortcuts at two speeds");
     for r in &rows {
         eprintln!("{r:?}");

@@ -169,3 +169,49 @@ fn bar_particles_fill_their_rectangle() {
     let e = resolve_err(&bar.replace("length_m = 25.784816e-3\n", ""), &[]).to_string();
     assert!(e.contains("particle.length_m"), "{e}");
 }
+
+/// A typed variant (`Study::with`, written through the parameter table) gives exactly the plan
+/// that the same values written as `--set` text give, lattice included (compared through the
+/// calibration's cache key), and `Study::plan_at_speed` the plan of a full resolve at that
+/// speed; a value the table refuses is an error naming the path and the reason.
+#[test]
+fn typed_variants_equal_text_overrides() {
+    use coldspray::calibrate::plan_key;
+    use coldspray::scene::Study;
+    let dir = materials::default_data_dir();
+    let path = common::root("studies/calibrate-cu-jc.toml");
+    let study = Study::load(&path, &["resolution.particles_per_diameter=8".into()], &dir).unwrap();
+    let cases: [&[(&str, f64)]; 4] = [
+        &[("particle.velocity_m_per_s", 612.5)],
+        &[("resolution.particles_per_diameter", 12.0), ("particle.gap_spacings", 7.5)],
+        &[("materials.cu_ofhc.johnson_cook.a_pa", 1.234e8), ("materials.ss304.density_kg_per_m3", 7.9e3)],
+        &[("time.courant", 0.2), ("artificial_stress.exponent", 6.0), ("particle.diameter_m", 12.5e-6)],
+    ];
+    for values in cases {
+        let typed = study.with(values).unwrap();
+        let mut text = vec!["resolution.particles_per_diameter=8".to_string()];
+        // As a user would write them: integers bare, floats with a point.
+        let integer = |k: &str| k.ends_with("particles_per_diameter") || k.ends_with("exponent");
+        text.extend(values.iter().map(|(k, v)| if integer(k) { format!("{k}={v}") } else { format!("{k}={v:?}") }));
+        let written = Study::load(&path, &text, &dir).unwrap();
+        assert_eq!(plan_key(&typed.plan), plan_key(&written.plan), "{values:?}");
+    }
+    for v in [0.0, 333.3, 1200.0] {
+        let fast = study.plan_at_speed(v).unwrap();
+        let text = ["resolution.particles_per_diameter=8".to_string(), format!("particle.velocity_m_per_s={v:e}")];
+        let resolved = Study::load(&path, &text, &dir).unwrap().plan;
+        assert_eq!(plan_key(&fast), plan_key(&resolved), "{v} m/s");
+    }
+    assert!(study.plan_at_speed(-5.0).unwrap_err().to_string().contains("particle.velocity_m_per_s"));
+    for (key, value, why) in [
+        ("resolution.particles_per_diameter", 12.5, "integer"),
+        ("time.courant", -1.0, "out of range"),
+        ("particle.colour", 1.0, "not a scene value"),
+        ("materials.al_pure.johnson_cook.a_pa", 1e8, "no body uses"),
+        ("materials.cu_ofhc.johnson_cook.reference_temperature_k", 300.0, "not a material value"),
+        ("contact.cohesive_zone.sigma0_pa", 1e7, "does not use"),
+    ] {
+        let msg = study.with(&[(key, value)]).unwrap_err().to_string();
+        assert!(msg.contains(key) && msg.contains(why) && msg.contains("calibrate-cu-jc.toml"), "{msg}");
+    }
+}

@@ -9,8 +9,8 @@
 //! deterministic); no convergence study exists yet to justify a tighter or looser bound.
 
 use super::common;
-use coldspray::report;
-use coldspray::scene::materials;
+use coldspray::scene::{Study, materials};
+use coldspray::study::window;
 
 const MARGIN_M_PER_S: f64 = 10.0;
 
@@ -18,9 +18,8 @@ fn check(study: &str) {
     let recorded: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(common::root(&format!("reports/{study}/window.json"))).unwrap())
             .unwrap();
-    let (_, w, _) =
-        report::run_window(&common::root(&format!("studies/{study}.toml")), &[], &materials::default_data_dir())
-            .unwrap();
+    let s = Study::load(&common::root(&format!("studies/{study}.toml")), &[], &materials::default_data_dir()).unwrap();
+    let w = window::run(&s, &|_| {}).unwrap();
     let tol = 2.0 * w.tolerance_m_per_s + MARGIN_M_PER_S;
     for (key, now) in [("v_cr_m_per_s", w.v_cr_m_per_s), ("v_max_m_per_s", w.v_max_m_per_s)] {
         let before = recorded[key].as_f64();

@@ -1,0 +1,286 @@
+//! Commands that run one study over a grid of variants: `trends` (speed × diameter), `converge`
+//! (a resolution ladder, of the impact or of the window), `stress` (the stability grid) and
+//! `bench` (timing, with its scaling ladder). Every variant is made by `Study::with` and checked
+//! before the first run starts, so a bad grid fails at once with nothing written.
+
+use super::{BenchArgs, CliError, OutArgs, SceneArgs, input, say, spinner};
+use crate::output;
+use crate::scene::Study;
+use crate::sph::Plan;
+use crate::study::{table, window};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The study's name with the `--set` overrides it runs with (for page titles).
+fn titled(study: &Study, overrides: &[String]) -> String {
+    if overrides.is_empty() {
+        study.name.clone()
+    } else {
+        format!("{} (--set {})", study.name, overrides.join(" --set "))
+    }
+}
+
+/// The plans of every variant, resolved before anything runs, keyed by the variant's values.
+fn variants<K: Ord + Copy>(
+    study: &Study,
+    keys: impl IntoIterator<Item = K>,
+    values: impl Fn(K) -> Vec<(&'static str, f64)>,
+) -> Result<BTreeMap<K, Plan>, CliError> {
+    let mut plans = BTreeMap::new();
+    for k in keys {
+        plans.insert(k, study.with(&values(k))?.plan);
+    }
+    Ok(plans)
+}
+
+/// A grid key made of floats, ordered by their bits (the values are only looked up again).
+fn bits<const N: usize>(v: [f64; N]) -> [u64; N] {
+    v.map(f64::to_bits)
+}
+
+/// The Dykhuizen et al. (1999) trends: trends.json and trends.csv.
+pub fn trends(args: &SceneArgs, speeds: &[f64], diameters: &[f64], after: f64, out: &OutArgs) -> Result<(), CliError> {
+    let study = args.study()?;
+    if speeds.len() < 2 || diameters.is_empty() || speeds.iter().chain(diameters).any(|v| !(*v > 0.0)) || !(after > 0.0)
+    {
+        return Err(input(
+            "--speeds needs two or more positive speeds, --diameters one or more positive diameters, --after-contact-s > 0",
+        ));
+    }
+    let grid = diameters.iter().flat_map(|&d| speeds.iter().map(move |&v| bits([v, d])));
+    let plans = variants(&study, grid, |k| {
+        vec![("particle.velocity_m_per_s", f64::from_bits(k[0])), ("particle.diameter_m", f64::from_bits(k[1]))]
+    })?;
+    let dir = out.prepare(&study.name, "trends", &["trends.json", "trends.csv"])?;
+    let plan_for = |v: f64, d: f64| plans[&bits([v, d])].clone();
+    let bar = spinner(false, &format!("{} cases", speeds.len() * diameters.len()));
+    let result = crate::study::trends::run(speeds, diameters, after, &plan_for);
+    bar.finish_and_clear();
+    let t = result.map_err(|e| CliError::Stopped(e.to_string()))?;
+    let csv = dir.join("trends.csv");
+    let table_error =
+        |e: polars::prelude::PolarsError| output::OutputError::Table { path: csv.clone(), message: e.to_string() };
+    let mut df = table::trends(&t.cases).map_err(table_error)?;
+    table::write_csv(&mut df, &csv, 6).map_err(table_error)?;
+    output::write_json(&dir.join("trends.json"), &t)?;
+    for c in &t.checks {
+        eprintln!("{}: {} ({})", c.id, if c.held { "held" } else { "NOT held" }, c.detail);
+    }
+    eprintln!("results in {}", dir.display());
+    Ok(())
+}
+
+/// The impact over a resolution ladder: converge.json, README.md and the figure.
+pub fn converge(args: &SceneArgs, resolutions: &[u32], after: f64, out: &OutArgs) -> Result<(), CliError> {
+    let study = args.study()?;
+    let plans =
+        variants(&study, resolutions.iter().copied(), |n| vec![("resolution.particles_per_diameter", n as f64)])?;
+    if resolutions.windows(2).any(|w| w[1] <= w[0]) || !(after > 0.0) {
+        return Err(input("--resolutions must increase and --after-contact-s be > 0"));
+    }
+    let dir = out.prepare(&study.name, "converge", &["converge.json", "README.md", "converge.png", "converge.svg"])?;
+    let plan_for = |n: u32| plans[&n].clone();
+    let bar = spinner(false, &format!("{} resolutions", resolutions.len()));
+    let result = crate::study::converge::run(resolutions, after, &plan_for);
+    bar.finish_and_clear();
+    let c = result.map_err(|e| CliError::Stopped(e.to_string()))?;
+    for l in &c.levels {
+        eprintln!(
+            "{:>4} cells: {:>7} particles, {:>6} steps, {:>7.1} s, {:?}",
+            l.particles_per_diameter, l.particles, l.steps, l.wall_time_s, l.values
+        );
+    }
+    for e in &c.estimates {
+        eprintln!("{}: order {:?}, Richardson {:?} {}", e.observable, e.observed_order, e.richardson, e.note);
+    }
+    output::write_json(&dir.join("converge.json"), &c)?;
+    crate::report::write_converge(&dir, &titled(&study, &args.set), &c)?;
+    Ok(())
+}
+
+/// The window over a resolution ladder: window_converge.json and README.md.
+pub fn converge_window(args: &SceneArgs, resolutions: &[u32], out: &OutArgs) -> Result<(), CliError> {
+    let study = args.study()?;
+    if resolutions.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(input("--resolutions must increase"));
+    }
+    let ladder = resolutions
+        .iter()
+        .map(|&n| study.with(&[("resolution.particles_per_diameter", n as f64)]).map(|s| (n, s)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let dir = out.prepare(&study.name, "window-converge", &["window_converge.json", "README.md"])?;
+    let bar = spinner(false, "window searches");
+    let mut levels = Vec::new();
+    for (n, level) in &ladder {
+        bar.set_message(format!("window search at {n} cells across"));
+        let start = std::time::Instant::now();
+        let w = window::run(level, &|_| {}).inspect_err(|_| bar.finish_and_clear())?;
+        let wall = start.elapsed().as_secs_f64();
+        say(
+            &bar,
+            format!(
+                "{n:>4} cells: v_cr {:?}, v_max {:?} m/s ({} runs, {wall:.0} s)",
+                w.v_cr_m_per_s,
+                w.v_max_m_per_s,
+                w.evaluations.len()
+            ),
+        );
+        levels.push(window::WindowLevel::new(*n, &w, wall));
+    }
+    bar.finish_and_clear();
+    output::write_json(&dir.join("window_converge.json"), &levels)?;
+    let page = crate::report::window_converge_page(&study, &levels);
+    std::fs::write(dir.join("README.md"), page).map_err(|e| CliError::Output(e.to_string()))?;
+    Ok(())
+}
+
+/// The stability grid: stress.json.
+pub fn stress(args: &SceneArgs, grid: &crate::study::stress::Grid, out: &OutArgs) -> Result<(), CliError> {
+    let study = args.study()?;
+    let keys = grid.speeds_m_per_s.iter().flat_map(|&v| {
+        grid.courants.iter().flat_map(move |&c| {
+            grid.resolutions.iter().flat_map(move |&n| grid.end_times_s.iter().map(move |&t| bits([v, c, n as f64, t])))
+        })
+    });
+    let plans = variants(&study, keys, |k| {
+        let [v, c, n, t] = k.map(f64::from_bits);
+        vec![
+            ("particle.velocity_m_per_s", v),
+            ("time.courant", c),
+            ("resolution.particles_per_diameter", n),
+            ("time.end_time_s", t),
+            ("output.snapshot_interval_s", t),
+            ("output.history_interval_s", t),
+        ]
+    })?;
+    let dir = out.prepare(&study.name, "stress", &["stress.json"])?;
+    let plan_for = |v: f64, c: f64, n: u32, t: f64| plans[&bits([v, c, n as f64, t])].clone();
+    let bar = spinner(false, "stress grid");
+    let cells = crate::study::stress::run(grid, &plan_for);
+    bar.finish_and_clear();
+    for c in &cells {
+        eprintln!(
+            "{:>6.0} m/s C={:<4} {:>3} cells {:>5.0} ns: {} ({} steps), energy {:.2e}{}, min pair {:.2} Δp, ρ/ρ0 [{:.2}, {:.2}], tensile {:.2}{}",
+            c.speed_m_per_s,
+            c.courant,
+            c.particles_per_diameter,
+            c.end_time_s * 1e9,
+            c.status,
+            c.steps,
+            c.energy_error_over_initial_kinetic,
+            if c.energy_closes { "" } else { " (over bound)" },
+            c.min_pair_distance_over_spacing,
+            c.min_density_ratio,
+            c.max_density_ratio,
+            c.max_tensile_fraction,
+            c.diagnosis.as_ref().map_or(String::new(), |d| format!(" — {d}"))
+        );
+    }
+    #[derive(Serialize)]
+    struct StressFile<'a> {
+        energy_bound: f64,
+        grid: &'a crate::study::stress::Grid,
+        version: String,
+        cells: &'a [crate::study::stress::Cell],
+    }
+    let file = StressFile {
+        energy_bound: crate::study::stress::ENERGY_BOUND,
+        grid,
+        version: output::version(),
+        cells: &cells,
+    };
+    output::write_json(&dir.join("stress.json"), &file)?;
+    Ok(())
+}
+
+/// Timing of a scene in contact, with its scaling ladder: bench.json (and scaling.csv and figure).
+pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
+    use crate::study::bench;
+    let study = args.scene.study()?;
+    if args.steps == 0 || args.threads.is_empty() || args.threads.contains(&0) || args.resolutions.contains(&0) {
+        return Err(input("--steps must be ≥ 1, every --threads entry ≥ 1 and every --resolutions entry ≥ 1"));
+    }
+    let ladder =
+        variants(&study, args.resolutions.iter().copied(), |n| vec![("resolution.particles_per_diameter", n as f64)])?;
+    let dir = out.prepare(&study.name, "bench", &["bench.json", "scaling.csv", "scaling.png", "scaling.svg"])?;
+    let bar = spinner(false, "timing the scene");
+    let stopped = |e: String| CliError::Stopped(e);
+    let main = bench::bench_plan(study.plan.clone(), args.after_contact_s, args.steps, &args.threads)
+        .inspect_err(|_| bar.finish_and_clear())
+        .map_err(stopped)?;
+    for t in &main.timings {
+        say(
+            &bar,
+            format!(
+                "{} thread(s): {} particles, {} list pairs, {:.0} pair visits per step, {:.3e} particle-steps/s, {:.3e} pair visits/s",
+                t.threads,
+                main.particles,
+                main.list_pairs,
+                main.pair_visits_per_step,
+                t.particle_steps_per_s,
+                t.pair_visits_per_s
+            ),
+        );
+    }
+    let mut scaling = Vec::new();
+    for &n in &args.resolutions {
+        bar.set_message(format!("scaling: {n} cells across"));
+        let b = bench::bench_plan(ladder[&n].clone(), args.after_contact_s, args.steps, &args.threads)
+            .inspect_err(|_| bar.finish_and_clear())
+            .map_err(|e| stopped(format!("at {n} cells: {e}")))?;
+        say(
+            &bar,
+            format!(
+                "  {n} cells: {} particles, {}",
+                b.particles,
+                b.timings
+                    .iter()
+                    .map(|t| format!("{:.3e} s/step on {}", t.seconds_per_step, t.threads))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        );
+        scaling.push(bench::ScalingRow { particles_per_diameter: n, bench: b });
+    }
+    bar.finish_and_clear();
+    let exponents: Vec<(usize, Option<f64>)> = args
+        .threads
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let pts: Vec<(f64, f64)> =
+                scaling.iter().map(|r| (r.bench.particles as f64, r.bench.timings[k].seconds_per_step)).collect();
+            (t, bench::log_log_slope(&pts))
+        })
+        .collect();
+    #[derive(Serialize)]
+    struct BenchFile<'a> {
+        scene: String,
+        version: String,
+        after_contact_s: f64,
+        bench: &'a bench::Bench,
+        speedup_over_first: Vec<f64>,
+        scaling: &'a [bench::ScalingRow],
+        /// (threads, least-squares exponent of s/step against particles).
+        scaling_exponents: &'a [(usize, Option<f64>)],
+    }
+    let file = BenchFile {
+        scene: args.scene.scene.display().to_string(),
+        version: output::version(),
+        after_contact_s: args.after_contact_s,
+        speedup_over_first: main.timings.iter().map(|r| main.timings[0].seconds / r.seconds).collect(),
+        bench: &main,
+        scaling: &scaling,
+        scaling_exponents: &exponents,
+    };
+    output::write_json(&dir.join("bench.json"), &file)?;
+    if !scaling.is_empty() {
+        crate::report::write_scaling(&dir, &scaling, &args.threads)?;
+    }
+    for (t, e) in &exponents {
+        if let Some(e) = e {
+            eprintln!("time per step ∝ particles^{e:.3} on {t} thread(s)");
+        }
+    }
+    Ok(())
+}
