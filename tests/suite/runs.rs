@@ -19,8 +19,8 @@ fn case_a_coarse_runs_and_flattens() {
     assert!(st.rho.iter().chain(&st.e).chain(&sim.particles.p).all(|v| v.is_finite()));
     let o = observables::impact(&sim);
     eprintln!("Case A coarse after {} steps ({:.1} ns): {o:?}", sim.step, sim.time_s * 1e9);
-    assert!(o.particle_width_over_diameter > 1.2, "width ratio {}", o.particle_width_over_diameter);
-    assert!(o.particle_height_over_diameter < 0.85, "height ratio {}", o.particle_height_over_diameter);
+    assert!(o.flattening_ratio > 1.2, "width ratio {}", o.flattening_ratio);
+    assert!(o.height_ratio < 0.85, "height ratio {}", o.height_ratio);
     assert!(o.crater_depth_m > 0.0);
     assert!(diagnostics::max_plastic_strain(&sim) > 0.5);
     assert!(diagnostics::max_temperature(&sim).unwrap() > 350.0);
@@ -164,7 +164,9 @@ fn cli_run_writes_outputs_and_protects_folders() {
     assert_eq!(history.lines().count(), 1 + 5, "rows at 0, 1, 2, 3, 4 ns");
     let pvd = std::fs::read_to_string(dir.join("snapshots.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 3, "snapshots at 0, 2, 4 ns");
-    let vtu = std::fs::read_to_string(dir.join("snapshots/snapshot_0002.vtu")).unwrap();
+    // The .vtu is binary (appended raw): its XML header names the arrays, the data decode whole.
+    let vtu = std::fs::read(dir.join("snapshots/snapshot_0002.vtu")).unwrap();
+    let (header, arrays) = read_appended_vtu(&vtu);
     for field in [
         "velocity_m_per_s",
         "density_kg_per_m3",
@@ -174,8 +176,12 @@ fn cli_run_writes_outputs_and_protects_folders() {
         "temperature_k",
         "body_id",
     ] {
-        assert!(vtu.contains(&format!("Name=\"{field}\"")), "snapshot lacks {field}");
+        assert!(header.contains(&format!("Name=\"{field}\"")), "snapshot lacks {field}");
     }
+    let particles = summary["particles"].as_u64().unwrap() as usize;
+    let position = &arrays.iter().find(|a| a.name == "position_m").unwrap().values;
+    assert_eq!(position.len(), 3 * particles);
+    assert!(position.iter().all(|v| v.is_finite()));
     // A second run into the same folder is refused and leaves the results alone.
     let out = std::process::Command::new(exe).args(args(&[])).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
@@ -188,4 +194,110 @@ fn cli_run_writes_outputs_and_protects_folders() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("time.courant"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// One decoded `DataArray` of a `.vtu`: Int64 and UInt8 values widened to `f64` (exact here).
+struct VtuArray {
+    name: String,
+    ty: String,
+    components: usize,
+    values: Vec<f64>,
+}
+
+/// Split a `.vtu` in the appended raw encoding into its XML header (text before `<AppendedData`)
+/// and its arrays, decoded through each array's `offset` and UInt64 byte count. Asserts that the
+/// arrays lie back to back in the order declared, from just after `_` to just before
+/// `</AppendedData>`, so a wrong offset or byte count fails.
+fn read_appended_vtu(bytes: &[u8]) -> (String, Vec<VtuArray>) {
+    let tag = b"<AppendedData encoding=\"raw\">";
+    let start = bytes.windows(tag.len()).position(|w| w == tag).expect("no <AppendedData encoding=\"raw\">");
+    let header = std::str::from_utf8(&bytes[..start]).expect("XML header is text").to_string();
+    assert!(header.contains("byte_order=\"LittleEndian\""));
+    assert!(header.contains("header_type=\"UInt64\""));
+    let mut base = start + tag.len();
+    while bytes[base].is_ascii_whitespace() {
+        base += 1;
+    }
+    assert_eq!(bytes[base], b'_', "appended data starts with _");
+    base += 1;
+    let attr = |tag: &str, key: &str| -> String {
+        let k = format!(" {key}=\"");
+        let i = tag.find(&k).unwrap_or_else(|| panic!("{tag} lacks {key}")) + k.len();
+        tag[i..i + tag[i..].find('"').unwrap()].to_string()
+    };
+    let mut arrays = Vec::new();
+    let mut cursor = 0usize;
+    for decl in header.split("<DataArray ").skip(1) {
+        let decl = &format!(" {}", &decl[..decl.find('>').unwrap()]);
+        assert_eq!(attr(decl, "format"), "appended");
+        let offset: usize = attr(decl, "offset").parse().unwrap();
+        assert_eq!(offset, cursor, "array {} starts where the previous one ended", attr(decl, "Name"));
+        let at = base + offset;
+        let count = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
+        let data = &bytes[at + 8..at + 8 + count];
+        let ty = attr(decl, "type");
+        let values: Vec<f64> = match ty.as_str() {
+            "Float64" => data.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect(),
+            "Int64" => data.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().unwrap()) as f64).collect(),
+            "UInt8" => data.iter().map(|b| *b as f64).collect(),
+            other => panic!("unexpected type {other}"),
+        };
+        let size = if ty == "UInt8" { 1 } else { 8 };
+        assert_eq!(count % size, 0, "byte count {count} of {ty}");
+        arrays.push(VtuArray {
+            name: attr(decl, "Name"),
+            ty,
+            components: attr(decl, "NumberOfComponents").parse().unwrap(),
+            values,
+        });
+        cursor = offset + 8 + count;
+    }
+    assert!(bytes[base + cursor..].starts_with(b"\n</AppendedData>"), "appended data ends after the last array");
+    (header, arrays)
+}
+
+/// A snapshot written in binary decodes back to exactly the simulation's particles: the points,
+/// the vertex cells and every point array, bit for bit.
+#[test]
+fn vtu_snapshot_round_trips() {
+    let plan = common::plan(CASE_A, &["resolution.particles_per_diameter=8"]);
+    let sim = common::run_steps(plan, 20);
+    let path = std::env::temp_dir().join(format!("coldspray-vtu-{}.vtu", std::process::id()));
+    output::vtk::write_vtu(&path, &sim).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let (header, arrays) = read_appended_vtu(&bytes);
+    let p = &sim.particles;
+    let st = &p.state;
+    let n = p.len();
+    assert!(header.contains(&format!("NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\"")));
+    let idx: Vec<f64> = (0..n).map(|i| i as f64).collect();
+    let xyz = |v: &[coldspray::sph::tensor::Vec2]| -> Vec<f64> { v.iter().flat_map(|x| [x.x, x.y, 0.0]).collect() };
+    let expected: Vec<(&str, &str, usize, Vec<f64>)> = vec![
+        ("position_m", "Float64", 3, xyz(&st.x)),
+        ("connectivity", "Int64", 1, idx.clone()),
+        ("offsets", "Int64", 1, idx.iter().map(|i| i + 1.0).collect()),
+        ("types", "UInt8", 1, vec![1.0; n]),
+        ("velocity_m_per_s", "Float64", 3, xyz(&st.v)),
+        ("density_kg_per_m3", "Float64", 1, st.rho.clone()),
+        ("pressure_pa", "Float64", 1, p.p.clone()),
+        ("von_mises_pa", "Float64", 1, st.s.iter().map(|s| s.von_mises_deviatoric()).collect()),
+        ("plastic_strain", "Float64", 1, st.eps_p.clone().unwrap()),
+        ("temperature_k", "Float64", 1, st.temperature.clone().unwrap()),
+        ("specific_internal_energy_j_per_kg", "Float64", 1, st.e.clone()),
+        ("body_id", "Float64", 1, p.body.iter().map(|b| *b as f64).collect()),
+        ("fixed", "Float64", 1, p.fixed.iter().map(|f| if *f { 1.0 } else { 0.0 }).collect()),
+    ];
+    assert_eq!(arrays.len(), expected.len());
+    for (a, (name, ty, components, values)) in arrays.iter().zip(&expected) {
+        assert_eq!((a.name.as_str(), a.ty.as_str(), a.components), (*name, *ty, *components));
+        assert_eq!(a.values.len(), n * components, "{name}");
+        assert!(a.values.iter().zip(values).all(|(x, y)| x.to_bits() == y.to_bits()), "{name} differs");
+    }
+    // The values are not trivially constant (so a shifted offset could not match by chance): both
+    // bodies, a moving particle over a still substrate, densities that differ.
+    let body = &arrays[11].values;
+    assert!(body.contains(&0.0) && body.contains(&1.0));
+    assert!(arrays[4].values.iter().any(|v| *v != 0.0) && arrays[4].values.contains(&0.0));
+    assert!(st.rho.iter().any(|r| *r != st.rho[0]));
 }
