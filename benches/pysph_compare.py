@@ -33,7 +33,7 @@ def pysph_final(folder):
 def coldspray_final(folder):
     s = json.load(open(os.path.join(folder, "summary.json")))
     width = s["plan"]["bodies"][0]["spacing_m"] * 21
-    return s["plan"]["bodies"][0]["particles"], s["steps"], s["end_time_s"], s["impact"]["particle_height_over_diameter"] * width
+    return s["plan"]["bodies"][0]["particles"], s["steps"], s["end_time_s"], s["impact"]["height_ratio"] * width
 
 
 rows = []

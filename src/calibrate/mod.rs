@@ -46,6 +46,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::SeedableRng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -81,31 +82,47 @@ impl Parameter {
     }
 }
 
-/// What a target measures.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-#[serde(rename_all = "snake_case")]
+/// What a target measures: an observable of the state a stated time after contact (any entry of
+/// `study::observables::REGISTRY`, by name), the rebound distance of a judged impact, a window
+/// end, or the distance to a profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Observable {
-    FlatteningRatio,
-    HeightRatio,
-    CraterDepthOverD,
+    State(&'static observables::Observable),
     ReboundDistanceM,
     VCrMPerS,
     VMaxMPerS,
     ProfileMeanDistanceOverD,
 }
 
+impl Serialize for Observable {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 impl Observable {
-    const NAMES: [(&'static str, Observable); 7] = [
-        ("flattening_ratio", Observable::FlatteningRatio),
-        ("height_ratio", Observable::HeightRatio),
-        ("crater_depth_over_d", Observable::CraterDepthOverD),
+    /// The targets that are not state observables.
+    const OTHERS: [(&'static str, Observable); 4] = [
         ("rebound_distance_m", Observable::ReboundDistanceM),
         ("v_cr_m_per_s", Observable::VCrMPerS),
         ("v_max_m_per_s", Observable::VMaxMPerS),
         ("profile_mean_distance_over_d", Observable::ProfileMeanDistanceOverD),
     ];
+    /// The observable a study names, if any.
+    fn named(name: &str) -> Option<Observable> {
+        observables::named(name)
+            .map(Observable::State)
+            .or_else(|| Observable::OTHERS.iter().find(|(n, _)| *n == name).map(|(_, o)| *o))
+    }
+    /// Its name in a study file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Observable::State(o) => o.name,
+            other => Observable::OTHERS.iter().find(|(_, o)| *o == other).expect("listed").0,
+        }
+    }
     fn is_shape(self) -> bool {
-        matches!(self, Observable::FlatteningRatio | Observable::HeightRatio | Observable::CraterDepthOverD)
+        matches!(self, Observable::State(_))
     }
     fn is_window_end(self) -> bool {
         matches!(self, Observable::VCrMPerS | Observable::VMaxMPerS)
@@ -192,24 +209,21 @@ fn section(study: &Study) -> Result<&scene::raw::Calibration, CalibrationError> 
 pub fn solver(study: &Study) -> Result<Solver, CalibrationError> {
     let cal = section(study)?;
     let path = &study.path;
-    match cal.solver.as_str() {
-        "nelder_mead" if cal.multi_start <= 64 => Ok(Solver::NelderMead { multi_start: cal.multi_start }),
-        "nelder_mead" => Err(CalibrationError::Invalid(format!(
+    use scene::raw::SolverKind;
+    match cal.solver {
+        SolverKind::NelderMead if cal.multi_start <= 64 => Ok(Solver::NelderMead { multi_start: cal.multi_start }),
+        SolverKind::NelderMead => Err(CalibrationError::Invalid(format!(
             "{}: field `calibration.multi_start`: {} is outside 0–64",
             path.display(),
             cal.multi_start
         ))),
-        "particle_swarm" if (2..=256).contains(&cal.swarm_size) => {
+        SolverKind::ParticleSwarm if (2..=256).contains(&cal.swarm_size) => {
             Ok(Solver::ParticleSwarm { particles: cal.swarm_size, seed: cal.seed })
         }
-        "particle_swarm" => Err(CalibrationError::Invalid(format!(
+        SolverKind::ParticleSwarm => Err(CalibrationError::Invalid(format!(
             "{}: field `calibration.swarm_size`: {} is outside 2–256",
             path.display(),
             cal.swarm_size
-        ))),
-        other => Err(CalibrationError::Invalid(format!(
-            "{}: field `calibration.solver`: '{other}' is not offered; allowed: nelder_mead, particle_swarm",
-            path.display()
         ))),
     }
 }
@@ -219,12 +233,16 @@ pub fn solver(study: &Study) -> Result<Solver, CalibrationError> {
 pub fn targets(study: &Study) -> Result<Vec<Target>, CalibrationError> {
     let cal = section(study)?;
     let (path, data_dir) = (&study.path, &study.data_dir);
-    let names = Observable::NAMES.map(|(n, _)| n).join(", ");
+    let names = format!(
+        "{}, or a state observable: {}",
+        Observable::OTHERS.map(|(n, _)| n).join(", "),
+        observables::names()
+    );
     let mut out = Vec::new();
     for (k, t) in cal.targets.iter().enumerate() {
         let field = format!("calibration.targets[{k}]");
         let bad = |what: String| CalibrationError::Invalid(format!("{}: field `{field}{what}", path.display()));
-        let Some(&(_, observable)) = Observable::NAMES.iter().find(|(n, _)| *n == t.observable) else {
+        let Some(observable) = Observable::named(&t.observable) else {
             return Err(bad(format!(".observable`: '{}'; allowed {names}", t.observable)));
         };
         let profile = match (&t.profile, observable) {
@@ -261,7 +279,7 @@ pub fn targets(study: &Study) -> Result<Vec<Target>, CalibrationError> {
         let after_ok = observable.is_shape() || after.is_none();
         if !(shape_ok && speed_ok && after_ok) {
             return Err(bad(
-                "`: shape targets need speed_m_per_s > 0 and after_contact_s > 0; rebound targets need speed_m_per_s > 0 only; window ends take neither".into(),
+                "`: state targets need speed_m_per_s > 0 and after_contact_s > 0; rebound targets need speed_m_per_s > 0 only; window ends take neither".into(),
             ));
         }
         if !((value > 0.0 || profile.is_some()) && t.weight >= 0.0) {
@@ -301,14 +319,6 @@ pub fn fnv1a(text: &str) -> u64 {
     text.bytes().fold(0xcbf29ce484222325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100000001b3))
 }
 
-/// A cached shape measurement.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Measured {
-    pub flattening_ratio: f64,
-    pub height_ratio: f64,
-    pub crater_depth_over_d: f64,
-}
-
 /// The calibration problem.
 pub struct Problem {
     /// The study as resolved; every point is a variant of it ([`Study::with`]).
@@ -325,8 +335,34 @@ pub struct Problem {
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct Stats {
     pub evaluations: u64,
+    /// Simulations run by this invocation.
     pub runs: u64,
+    /// Simulations answered by the cache.
     pub cache_hits: u64,
+    /// Distinct simulations the calibration used, run now or earlier.
+    pub simulations: u64,
+    /// What those distinct simulations cost when they were run (s of wall time, as recorded in
+    /// the cache): a calibration replayed from a full cache reports its original cost here.
+    pub simulation_wall_s: f64,
+    #[serde(skip)]
+    seen: std::collections::BTreeSet<u64>,
+}
+
+impl Stats {
+    /// Count the simulation stored under `hash` that took `wall_s` when run, once.
+    fn used(&mut self, hash: u64, wall_s: f64) {
+        if self.seen.insert(hash) {
+            self.simulations += 1;
+            self.simulation_wall_s += wall_s;
+        }
+    }
+}
+
+/// A cache entry: a simulation's result and what it cost.
+#[derive(Serialize, Deserialize)]
+struct Entry<T> {
+    wall_time_s: f64,
+    value: T,
 }
 
 /// The simulated values at one point, one per target (plus the window's missing margin).
@@ -379,33 +415,40 @@ impl Problem {
         key: &str,
         compute: impl FnOnce() -> Result<T, CalibrationError>,
     ) -> Result<T, CalibrationError> {
-        let file = self.cache_dir.join(format!("{:016x}.json", fnv1a(key)));
+        let hash = fnv1a(key);
+        let file = self.cache_dir.join(format!("{hash:016x}.json"));
         if let Ok(text) = std::fs::read_to_string(&file)
-            && let Ok(m) = serde_json::from_str::<T>(&text)
+            && let Ok(e) = serde_json::from_str::<Entry<T>>(&text)
         {
-            self.stats.lock().expect("stats lock").cache_hits += 1;
-            return Ok(m);
+            let mut stats = self.stats.lock().expect("stats lock");
+            stats.cache_hits += 1;
+            stats.used(hash, e.wall_time_s);
+            return Ok(e.value);
         }
+        let start = std::time::Instant::now();
         let value = compute()?;
-        std::fs::write(&file, serde_json::to_string(&value).expect("serialisable"))
+        let entry = Entry { wall_time_s: start.elapsed().as_secs_f64(), value };
+        std::fs::write(&file, serde_json::to_string(&entry).expect("serialisable"))
             .map_err(|e| CalibrationError::Io(format!("{}: {e}", file.display())))?;
-        self.stats.lock().expect("stats lock").runs += 1;
-        Ok(value)
+        let mut stats = self.stats.lock().expect("stats lock");
+        stats.runs += 1;
+        stats.used(hash, entry.wall_time_s);
+        Ok(entry.value)
     }
 
-    fn shape(&self, study: &Study, speed: f64, after: f64) -> Result<Measured, CalibrationError> {
+    /// Every registry observable of the state `after` seconds after first contact at `speed`,
+    /// by name (finite values only: JSON has no NaN; a missing one reads as NaN).
+    fn state(&self, study: &Study, speed: f64, after: f64) -> Result<BTreeMap<String, f64>, CalibrationError> {
         let plan = study.plan_at_speed(speed)?;
-        let key = format!("shape|{}|{after:e}", plan_key(&plan));
+        let key = format!("state|{}|{after:e}", plan_key(&plan));
         self.cached(&key, || {
-            let body = &plan.bodies[observables::PARTICLE];
-            let d = body.width_m();
             let (sim, _) = impact::run_past_contact(plan.clone(), after, true)?;
-            let o = observables::impact(&sim);
-            Ok(Measured {
-                flattening_ratio: o.particle_width_over_diameter,
-                height_ratio: o.particle_height_over_diameter,
-                crater_depth_over_d: o.crater_depth_m / d,
-            })
+            let state = observables::State::of(&sim);
+            Ok(observables::REGISTRY
+                .iter()
+                .map(|o| (o.name.to_string(), (o.measure)(&state)))
+                .filter(|(_, v)| v.is_finite())
+                .collect())
         })
     }
 
@@ -456,14 +499,16 @@ impl Problem {
         for t in &self.targets {
             let speed = t.speed_m_per_s.unwrap_or(0.0);
             let (sim, scale) = match t.observable {
-                Observable::FlatteningRatio => {
-                    (self.shape(&study, speed, t.after_contact_s.unwrap())?.flattening_ratio, t.value)
-                }
-                Observable::HeightRatio => {
-                    (self.shape(&study, speed, t.after_contact_s.unwrap())?.height_ratio, t.value)
-                }
-                Observable::CraterDepthOverD => {
-                    (self.shape(&study, speed, t.after_contact_s.unwrap())?.crater_depth_over_d, t.value)
+                Observable::State(o) => {
+                    let values = self.state(&study, speed, t.after_contact_s.expect("checked when read"))?;
+                    let v = values.get(o.name).copied().ok_or_else(|| {
+                        CalibrationError::Invalid(format!(
+                            "{}: target `{}` is not defined in this scene (no finite value)",
+                            study.path.display(),
+                            o.name
+                        ))
+                    })?;
+                    (v, t.value)
                 }
                 Observable::ReboundDistanceM => {
                     let r = self.judged(&study, speed)?;

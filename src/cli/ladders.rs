@@ -71,8 +71,22 @@ pub fn trends(args: &SceneArgs, speeds: &[f64], diameters: &[f64], after: f64, o
 }
 
 /// The impact over a resolution ladder: converge.json, README.md and the figure.
-pub fn converge(args: &SceneArgs, resolutions: &[u32], after: f64, out: &OutArgs) -> Result<(), CliError> {
+pub fn converge(
+    args: &SceneArgs,
+    resolutions: &[u32],
+    after: f64,
+    names: &[String],
+    out: &OutArgs,
+) -> Result<(), CliError> {
     let study = args.study()?;
+    let followed = names
+        .iter()
+        .map(|n| {
+            crate::study::observables::named(n).ok_or_else(|| {
+                input(format!("--observables: '{n}' is not an observable; allowed: {}", crate::study::observables::names()))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let plans =
         variants(&study, resolutions.iter().copied(), |n| vec![("resolution.particles_per_diameter", n as f64)])?;
     if resolutions.windows(2).any(|w| w[1] <= w[0]) || !(after > 0.0) {
@@ -81,7 +95,7 @@ pub fn converge(args: &SceneArgs, resolutions: &[u32], after: f64, out: &OutArgs
     let dir = out.prepare(&study.name, "converge", &["converge.json", "README.md", "converge.png", "converge.svg"])?;
     let plan_for = |n: u32| plans[&n].clone();
     let bar = spinner(false, &format!("{} resolutions", resolutions.len()));
-    let result = crate::study::converge::run(resolutions, after, &plan_for);
+    let result = crate::study::converge::run(resolutions, after, &followed, &plan_for);
     bar.finish_and_clear();
     let c = result.map_err(|e| CliError::Stopped(e.to_string()))?;
     for l in &c.levels {

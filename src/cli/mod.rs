@@ -252,6 +252,9 @@ pub enum Command {
         /// Time after first contact at which shapes are taken (s).
         #[arg(long, default_value_t = 100e-9)]
         after_contact_s: f64,
+        /// Observables to follow (names of the observable registry, as in history.csv's header).
+        #[arg(long, value_delimiter = ',', default_values_t = crate::study::converge::OBSERVABLES.iter().map(|s| s.to_string()).collect::<Vec<_>>())]
+        observables: Vec<String>,
         /// Converge the deposition window instead: the study's window search (its [window]
         /// section) at each resolution; writes window_converge.json and README.md.
         #[arg(long)]
@@ -308,7 +311,8 @@ pub enum Command {
         #[command(flatten)]
         output: OutArgs,
     },
-    /// Print the resolved plan of a scene (what would run) as JSON, without running it.
+    /// Print the resolved plan of a scene (what would run) as JSON, and the passes it runs, without
+    /// running it.
     Plan {
         #[command(flatten)]
         scene: SceneArgs,
@@ -359,8 +363,8 @@ pub fn main() -> i32 {
         Command::Converge { scene, resolutions, window: true, output, .. } => {
             ladders::converge_window(&scene, &resolutions, &output)
         }
-        Command::Converge { scene, resolutions, after_contact_s, window: false, output } => {
-            ladders::converge(&scene, &resolutions, after_contact_s, &output)
+        Command::Converge { scene, resolutions, after_contact_s, observables, window: false, output } => {
+            ladders::converge(&scene, &resolutions, after_contact_s, &observables, &output)
         }
         Command::Calibrate { scene, out, resume } => reports::calibrate(&scene, out, resume),
         Command::Shortcuts { scene, speeds, window, output } => {

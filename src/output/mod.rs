@@ -93,63 +93,11 @@ pub fn version() -> String {
     format!("{} ({commit})", env!("CARGO_PKG_VERSION"))
 }
 
-/// Column names of `history.csv`, with units.
-pub const HISTORY_COLUMNS: &[&str] = &[
-    "time_s",
-    "step",
-    "dt_s",
-    "kinetic_energy_j_per_m",
-    "internal_energy_j_per_m",
-    "plastic_work_j_per_m",
-    "viscous_dissipation_j_per_m",
-    "contact_energy_j_per_m",
-    "adhesion_work_j_per_m",
-    "total_energy_j_per_m",
-    "momentum_x_kg_m_per_s",
-    "momentum_y_kg_m_per_s",
-    "max_temperature_k",
-    "max_plastic_strain",
-    "particle_centre_y_m",
-    "particle_velocity_y_m_per_s",
-    "particle_width_over_diameter",
-    "particle_height_over_diameter",
-    "crater_depth_m",
-    "crater_width_m",
-    "contact_length_m",
-    "active_bonds",
-    "broken_bonds",
-];
-
-/// One row of the history table, in [`HISTORY_COLUMNS`] order.
+/// One row of `history.csv`: every observable of the registry
+/// ([`observables::REGISTRY`], whose names with units are the column names), in its order.
 pub fn history_row(sim: &Simulation) -> Vec<f64> {
-    let e = diagnostics::energy(sim);
-    let m = diagnostics::momentum(sim);
-    let o = observables::impact(sim);
-    vec![
-        sim.time_s,
-        sim.step as f64,
-        sim.last_dt_s,
-        e.kinetic_j_per_m,
-        e.internal_j_per_m,
-        e.plastic_work_j_per_m,
-        e.viscous_dissipation_j_per_m,
-        e.contact_j_per_m,
-        e.adhesion_work_j_per_m,
-        e.total_j_per_m,
-        m.x,
-        m.y,
-        diagnostics::max_temperature(sim).unwrap_or(f64::NAN),
-        diagnostics::max_plastic_strain(sim),
-        o.particle_centre_y_m,
-        o.particle_velocity_m_per_s[1],
-        o.particle_width_over_diameter,
-        o.particle_height_over_diameter,
-        o.crater_depth_m,
-        o.crater_width_m,
-        o.contact_length_m,
-        sim.bonds.as_ref().map_or(0.0, |b| b.counts.active as f64),
-        sim.bonds.as_ref().map_or(0.0, |b| b.counts.broken as f64),
-    ]
+    let state = observables::State::of(sim);
+    observables::REGISTRY.iter().map(|o| (o.measure)(&state)).collect()
 }
 
 /// Writes history rows and snapshots at the plan's intervals while a run goes on.
@@ -214,7 +162,7 @@ impl RunWriter {
         prepare_dir(dir, force, &["summary.json", "history.csv", "snapshots.pvd"], &["snapshots"])?;
         let snaps = dir.join("snapshots");
         std::fs::create_dir_all(&snaps).map_err(io(&snaps))?;
-        let mut history = HISTORY_COLUMNS.join(",");
+        let mut history = observables::REGISTRY.iter().map(|o| o.name).collect::<Vec<_>>().join(",");
         history.push('\n');
         Ok(RunWriter {
             dir: dir.to_path_buf(),

@@ -268,13 +268,12 @@ pub fn window_page(
 /// without an estimate are left out of the figure and say why in the table).
 /// `title` names the study and any `--set` overrides it ran with.
 pub fn write_converge(dir: &Path, title: &str, c: &crate::study::converge::Convergence) -> Result<(), ReportError> {
-    use crate::study::converge::OBSERVABLES;
     let mut s = format!(
         "# Run time against error: {title}\n\nObservables {:.0} ns after first contact; code {}.\n\n| cells across | particles | steps | wall (s) | {} |\n|---|---|---|---|{}\n",
         c.after_contact_s * 1e9,
         output::version(),
-        OBSERVABLES.join(" | "),
-        "---|".repeat(OBSERVABLES.len())
+        c.observables.join(" | "),
+        "---|".repeat(c.observables.len())
     );
     for l in &c.levels {
         let values: Vec<String> = l.values.iter().map(|v| format!("{v:.4}")).collect();

@@ -50,8 +50,8 @@ pub fn run(plan: Plan, interval_s: f64) -> Result<CaseA, SimulationError> {
         let o = observables::impact(sim);
         rows.push(ShapeRow {
             time_ns: sim.time_s * 1e9,
-            flattening_ratio: o.particle_width_over_diameter,
-            height_ratio: o.particle_height_over_diameter,
+            flattening_ratio: o.flattening_ratio,
+            height_ratio: o.height_ratio,
             crater_depth_um: o.crater_depth_m * 1e6,
             crater_width_um: o.crater_width_m * 1e6,
             contact_length_um: o.contact_length_m * 1e6,

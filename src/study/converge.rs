@@ -12,7 +12,7 @@
 
 use super::impact;
 use super::observables;
-use crate::sph::{Plan, SimulationError, diagnostics};
+use crate::sph::{Plan, SimulationError};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -24,11 +24,12 @@ pub struct Level {
     pub steps: u64,
     pub wall_time_s: f64,
     pub threads: usize,
-    /// Observable values, in the order of [`OBSERVABLES`].
+    /// Observable values, in the order of [`Convergence::observables`].
     pub values: Vec<f64>,
 }
 
-/// Names of the observables (units in the name).
+/// The observables a ladder follows unless told otherwise (names in the
+/// [`observables::REGISTRY`]).
 pub const OBSERVABLES: &[&str] =
     &["flattening_ratio", "height_ratio", "crater_depth_over_d", "max_plastic_strain", "restitution"];
 
@@ -47,6 +48,8 @@ pub struct Estimate {
 #[derive(Clone, Debug, Serialize)]
 pub struct Convergence {
     pub after_contact_s: f64,
+    /// The observables followed (registry names), in the order of every level's values.
+    pub observables: Vec<&'static str>,
     pub levels: Vec<Level>,
     pub estimates: Vec<Estimate>,
 }
@@ -91,29 +94,21 @@ pub fn richardson(n: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, String
 pub fn run(
     resolutions: &[u32],
     after_contact_s: f64,
+    observables: &[&'static observables::Observable],
     plan_for: &dyn Fn(u32) -> Plan,
 ) -> Result<Convergence, SimulationError> {
     let mut levels = Vec::new();
     for &n in resolutions {
         let start = Instant::now();
-        let plan = plan_for(n);
-        let d = plan.bodies[observables::PARTICLE].width_m();
-        let speed = -plan.bodies[observables::PARTICLE].velocity_m_per_s[1];
-        let (sim, _) = impact::run_past_contact(plan, after_contact_s, true)?;
-        let o = observables::impact(&sim);
+        let (sim, _) = impact::run_past_contact(plan_for(n), after_contact_s, true)?;
+        let state = observables::State::of(&sim);
         levels.push(Level {
             particles_per_diameter: n,
             particles: sim.particles.len(),
             steps: sim.step,
             wall_time_s: start.elapsed().as_secs_f64(),
             threads: rayon::current_num_threads(),
-            values: vec![
-                o.particle_width_over_diameter,
-                o.particle_height_over_diameter,
-                o.crater_depth_m / d,
-                diagnostics::max_plastic_strain(&sim),
-                o.particle_velocity_m_per_s[1] / speed,
-            ],
+            values: observables.iter().map(|o| (o.measure)(&state)).collect(),
         });
     }
     let mut estimates = Vec::new();
@@ -124,7 +119,7 @@ pub fn run(
             levels[k - 2].particles_per_diameter as f64,
             levels[k - 1].particles_per_diameter as f64,
         ];
-        for (o, name) in OBSERVABLES.iter().enumerate() {
+        for (o, name) in observables.iter().map(|o| o.name).enumerate() {
             let f = [levels[k - 3].values[o], levels[k - 2].values[o], levels[k - 1].values[o]];
             let (p, est, note) = richardson(n, f);
             estimates.push(Estimate {
@@ -136,5 +131,5 @@ pub fn run(
             });
         }
     }
-    Ok(Convergence { after_contact_s, levels, estimates })
+    Ok(Convergence { after_contact_s, observables: observables.iter().map(|o| o.name).collect(), levels, estimates })
 }

@@ -13,9 +13,9 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Impact {
     /// Particle width over its initial diameter (flattening ratio).
-    pub particle_width_over_diameter: f64,
+    pub flattening_ratio: f64,
     /// Particle height over its initial diameter.
-    pub particle_height_over_diameter: f64,
+    pub height_ratio: f64,
     /// Particle centre-of-mass velocity (m/s).
     pub particle_velocity_m_per_s: [f64; 2],
     /// Particle centre-of-mass height above the initial substrate surface (m).
@@ -131,8 +131,8 @@ pub fn impact(sim: &Simulation) -> Impact {
     };
     let contact_length_m = contact_length(sim);
     Impact {
-        particle_width_over_diameter: (hi.x - lo.x + particle.spacing_m) / d0,
-        particle_height_over_diameter: (hi.y - lo.y + particle.spacing_m) / d0,
+        flattening_ratio: (hi.x - lo.x + particle.spacing_m) / d0,
+        height_ratio: (hi.y - lo.y + particle.spacing_m) / d0,
         particle_velocity_m_per_s: [velocity.x, velocity.y],
         particle_centre_y_m: centre.y,
         crater_depth_m,
@@ -170,4 +170,161 @@ pub fn bonded_length(sim: &Simulation) -> f64 {
             .fold(0.0, |acc, i| acc + (p.m[i] / p.state.rho[i]).sqrt()),
         None => 0.0,
     }
+}
+
+/// What an observable is measured from: a simulation state with its impact measures, energy
+/// budget and momentum, each computed once for every observable of the row.
+pub struct State<'a> {
+    pub sim: &'a Simulation,
+    pub impact: Impact,
+    pub energy: diagnostics::Energy,
+    pub momentum: Vec2,
+}
+
+impl<'a> State<'a> {
+    /// The measures of `sim` now.
+    pub fn of(sim: &'a Simulation) -> Self {
+        State { sim, impact: impact(sim), energy: diagnostics::energy(sim), momentum: diagnostics::momentum(sim) }
+    }
+
+    /// Impact speed of the run (m/s, towards the substrate).
+    fn speed(&self) -> f64 {
+        -self.sim.plan.bodies[PARTICLE].velocity_m_per_s[1]
+    }
+}
+
+/// One quantity of a simulation state, with its unit in its name: the one registry that the
+/// time history (`history.csv`, every entry in order), the convergence ladders (by name) and the
+/// calibration's state targets (by name) read. An observable added here reaches all three.
+pub struct Observable {
+    /// Name with its unit (`crater_depth_m`), or a ratio's name (`flattening_ratio`).
+    pub name: &'static str,
+    pub description: &'static str,
+    pub measure: fn(&State) -> f64,
+}
+
+impl PartialEq for Observable {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
+impl std::fmt::Debug for Observable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+/// Every observable, in the column order of `history.csv`.
+pub static REGISTRY: &[Observable] = &[
+    Observable { name: "time_s", description: "simulated time", measure: |s| s.sim.time_s },
+    Observable { name: "step", description: "steps taken", measure: |s| s.sim.step as f64 },
+    Observable { name: "dt_s", description: "last time step", measure: |s| s.sim.last_dt_s },
+    Observable { name: "kinetic_energy_j_per_m", description: "kinetic energy", measure: |s| s.energy.kinetic_j_per_m },
+    Observable {
+        name: "internal_energy_j_per_m",
+        description: "internal energy Σ m e",
+        measure: |s| s.energy.internal_j_per_m,
+    },
+    Observable {
+        name: "plastic_work_j_per_m",
+        description: "cumulative plastic work",
+        measure: |s| s.energy.plastic_work_j_per_m,
+    },
+    Observable {
+        name: "viscous_dissipation_j_per_m",
+        description: "cumulative artificial-viscosity dissipation",
+        measure: |s| s.energy.viscous_dissipation_j_per_m,
+    },
+    Observable {
+        name: "contact_energy_j_per_m",
+        description: "energy stored in the contact penalty",
+        measure: |s| s.energy.contact_j_per_m,
+    },
+    Observable {
+        name: "adhesion_work_j_per_m",
+        description: "work done against the cohesive zone",
+        measure: |s| s.energy.adhesion_work_j_per_m,
+    },
+    Observable { name: "total_energy_j_per_m", description: "total energy", measure: |s| s.energy.total_j_per_m },
+    Observable { name: "momentum_x_kg_m_per_s", description: "total momentum, x", measure: |s| s.momentum.x },
+    Observable { name: "momentum_y_kg_m_per_s", description: "total momentum, y", measure: |s| s.momentum.y },
+    Observable {
+        name: "max_temperature_k",
+        description: "highest temperature (NaN without a temperature field)",
+        measure: |s| diagnostics::max_temperature(s.sim).unwrap_or(f64::NAN),
+    },
+    Observable {
+        name: "max_plastic_strain",
+        description: "largest equivalent plastic strain",
+        measure: |s| diagnostics::max_plastic_strain(s.sim),
+    },
+    Observable {
+        name: "particle_centre_y_m",
+        description: "particle centre of mass above the initial substrate surface",
+        measure: |s| s.impact.particle_centre_y_m,
+    },
+    Observable {
+        name: "particle_velocity_y_m_per_s",
+        description: "particle centre-of-mass velocity, y (up)",
+        measure: |s| s.impact.particle_velocity_m_per_s[1],
+    },
+    Observable {
+        name: "restitution",
+        description: "particle centre-of-mass velocity away from the substrate over the impact speed (NaN at rest)",
+        measure: |s| {
+            let speed = s.speed();
+            if speed > 0.0 { s.impact.particle_velocity_m_per_s[1] / speed } else { f64::NAN }
+        },
+    },
+    Observable {
+        name: "flattening_ratio",
+        description: "width of the attached particle over its initial diameter",
+        measure: |s| s.impact.flattening_ratio,
+    },
+    Observable {
+        name: "height_ratio",
+        description: "height of the attached particle over its initial diameter",
+        measure: |s| s.impact.height_ratio,
+    },
+    Observable {
+        name: "crater_depth_m",
+        description: "largest downward displacement of the substrate's top surface",
+        measure: |s| s.impact.crater_depth_m,
+    },
+    Observable {
+        name: "crater_depth_over_d",
+        description: "crater depth over the particle's initial diameter",
+        measure: |s| s.impact.crater_depth_m / s.sim.plan.bodies[PARTICLE].width_m(),
+    },
+    Observable {
+        name: "crater_width_m",
+        description: "width of the crater (see `Impact::crater_width_m`)",
+        measure: |s| s.impact.crater_width_m,
+    },
+    Observable {
+        name: "contact_length_m",
+        description: "particle surface in contact with the substrate",
+        measure: |s| s.impact.contact_length_m,
+    },
+    Observable {
+        name: "active_bonds",
+        description: "cohesive bonds holding",
+        measure: |s| s.sim.bonds.as_ref().map_or(0.0, |b| b.counts.active as f64),
+    },
+    Observable {
+        name: "broken_bonds",
+        description: "cohesive bonds broken",
+        measure: |s| s.sim.bonds.as_ref().map_or(0.0, |b| b.counts.broken as f64),
+    },
+];
+
+/// The observable of the registry called `name`.
+pub fn named(name: &str) -> Option<&'static Observable> {
+    REGISTRY.iter().find(|o| o.name == name)
+}
+
+/// The names of every observable, for messages.
+pub fn names() -> String {
+    REGISTRY.iter().map(|o| o.name).collect::<Vec<_>>().join(", ")
 }

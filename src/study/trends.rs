@@ -65,10 +65,10 @@ pub fn run(
             Ok(Case {
                 speed_m_per_s: v,
                 diameter_m: d,
-                splat_width_m: o.particle_width_over_diameter * d,
+                splat_width_m: o.flattening_ratio * d,
                 crater_depth_m: o.crater_depth_m,
                 crater_width_m: o.crater_width_m,
-                flattening_ratio: o.particle_width_over_diameter,
+                flattening_ratio: o.flattening_ratio,
                 max_temperature_k: diagnostics::max_temperature(&sim),
                 melting_temperature_k: t_m,
                 wall_time_s: start.elapsed().as_secs_f64(),

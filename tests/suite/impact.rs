@@ -34,8 +34,8 @@ fn rebound_distance_is_the_lift_of_the_contact_surface() {
 fn shape_measures_of_the_undeformed_scene() {
     let sim = Simulation::new(common::plan("studies/cu-steel-700.toml", &["resolution.particles_per_diameter=12"]));
     let o = observables::impact(&sim);
-    assert!((o.particle_width_over_diameter - 1.0).abs() < 1e-12);
-    assert!((o.particle_height_over_diameter - 1.0).abs() < 1e-12);
+    assert!((o.flattening_ratio - 1.0).abs() < 1e-12);
+    assert!((o.height_ratio - 1.0).abs() < 1e-12);
     assert_eq!(o.crater_depth_m, 0.0);
     assert!((o.particle_velocity_m_per_s[1] + 700.0).abs() < 1e-9);
     assert!(

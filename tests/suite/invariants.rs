@@ -56,12 +56,13 @@ fn invariants_hold_for_al_on_steel_at_300_m_per_s_without_adhesion() {
 /// order > 0) and the finest level must lie within 5 % of the Richardson estimate.
 #[test]
 fn restitution_converges_with_resolution() {
-    use coldspray::study::converge;
-    let c = converge::run(&[14, 20, 28], 100e-9, &|n| {
+    use coldspray::study::{converge, observables};
+    let restitution = observables::named("restitution").unwrap();
+    let c = converge::run(&[14, 20, 28], 100e-9, &[restitution], &|n| {
         common::plan("studies/al-steel-restitution.toml", &[&format!("resolution.particles_per_diameter={n}")])
     })
     .unwrap();
-    let k = converge::OBSERVABLES.iter().position(|o| *o == "restitution").unwrap();
+    let k = 0;
     let e = &c.estimates[k];
     let values: Vec<f64> = c.levels.iter().map(|l| l.values[k]).collect();
     eprintln!(
