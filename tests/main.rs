@@ -26,5 +26,12 @@
 //!                   particle swarm, profile targets, continuous window ends, Halton design,
 //!                   calibration page snapshot
 //! - `stress`        stress grid: every cell closes its energy budget or stops with a diagnosis
+//! - `invariants`    energy invariants of every run; restitution ladder; artificial-stress
+//!                   insensitivity
+//! - `axisymmetric`  RZ: exact rates of a linear field with the hoop strain, uniform pressure in
+//!                   equilibrium at the axis, ring masses, axial momentum of ring contact,
+//!                   thread-count identity
+//! - `regression`    one file per bug, each with its story (log-space bound ulp, stale cache
+//!                   key, viscous cushion, zero margin that pinned v_max, zero bisection tolerance)
 
 mod suite;

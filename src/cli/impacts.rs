@@ -106,7 +106,7 @@ pub fn compare(args: &SceneArgs, profile_path: &Path, out: &OutArgs) -> Result<(
     let study = args.study()?;
     let profile = crate::study::profile::load(profile_path)?;
     let dir = out.prepare(&study.name, "compare", &["compare.json"])?;
-    let d = study.plan.bodies[crate::study::observables::PARTICLE].width_m();
+    let d = study.plan.diameter_m(crate::study::observables::PARTICLE);
     let bar = spinner(false, "running to the profile time");
     let run = impact::run_past_contact(study.plan, profile.time_s, true);
     bar.finish_and_clear();
@@ -116,7 +116,7 @@ pub fn compare(args: &SceneArgs, profile_path: &Path, out: &OutArgs) -> Result<(
     struct CompareFile<'a> {
         profile: String,
         source: &'a str,
-        obtained: &'a str,
+        obtained: crate::study::profile::Obtained,
         time_after_contact_s: f64,
         comparison: crate::study::profile::Comparison,
         version: String,
@@ -124,7 +124,7 @@ pub fn compare(args: &SceneArgs, profile_path: &Path, out: &OutArgs) -> Result<(
     let file = CompareFile {
         profile: profile_path.display().to_string(),
         source: &profile.source,
-        obtained: &profile.obtained,
+        obtained: profile.obtained,
         time_after_contact_s: profile.time_s,
         comparison: c.clone(),
         version: output::version(),

@@ -83,7 +83,10 @@ pub fn converge(
         .iter()
         .map(|n| {
             crate::study::observables::named(n).ok_or_else(|| {
-                input(format!("--observables: '{n}' is not an observable; allowed: {}", crate::study::observables::names()))
+                input(format!(
+                    "--observables: '{n}' is not an observable; allowed: {}",
+                    crate::study::observables::names()
+                ))
             })
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -68,10 +68,11 @@ pub fn run(args: &SceneArgs, out: &OutArgs, threads: Option<usize>, quiet: bool)
     })
 }
 
-/// Print the resolved plan as JSON.
+/// Print the resolved plan as JSON (stdout) and the passes it runs (stderr).
 pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
     let study = args.study()?;
     println!("{}", serde_json::to_string_pretty(&study.plan).expect("plan serialises"));
+    eprintln!("passes, in order: {}", study.plan.passes().join(" → "));
     Ok(())
 }
 

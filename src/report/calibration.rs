@@ -124,11 +124,13 @@ pub fn calibration_page(run: &CalibrationRun) -> String {
     };
     let _ = writeln!(
         s,
-        "Study `{}`; solver: {solver}; {} particles across the diameter; {} iterations in all; {} evaluations, {} simulations run, {} taken from the cache; wall time {:.0} s; code {}.\n",
+        "Study `{}`; solver: {solver}; {} particles across the diameter; {} iterations in all; {} evaluations over {} distinct simulations, which cost {:.0} s of wall time when they were run; this time {} were run and {} answers taken from the cache, in {:.0} s; code {}.\n",
         run.study,
         run.particles_per_diameter,
         c.iterations,
         c.stats.evaluations,
+        c.stats.simulations,
+        c.stats.simulation_wall_s,
         c.stats.runs,
         c.stats.cache_hits,
         run.wall_time_s,

@@ -85,7 +85,7 @@ fn plan_block(plan: &Plan) -> String {
 /// The Case A page.
 pub fn case_a_page(c: &CaseA, version: &str, wall: &str) -> String {
     let b = &c.plan.bodies[PARTICLE];
-    let ppd = (b.width_m() / b.spacing_m).round();
+    let ppd = (c.plan.diameter_m(PARTICLE) / b.spacing_m).round();
     let table = shape_table(&c.rows).map(|df| markdown_table(&df, 3)).unwrap_or_default();
     let mut s = String::new();
     let _ = writeln!(s, "# Case A: 25 µm Cu on AISI 304 steel at 700 m/s\n");
@@ -132,8 +132,7 @@ pub fn write_case_a(dir: &Path, c: &CaseA) -> Result<(), ReportError> {
     )
     .map_err(fig)?;
     let pts = |f: &dyn Fn(&ShapeRow) -> f64| c.rows.iter().map(|r| (r.time_ns, f(r))).collect::<Vec<_>>();
-    let b = &c.plan.bodies[PARTICLE];
-    let d_um = b.width_m() * 1e6;
+    let d_um = c.plan.diameter_m(PARTICLE) * 1e6;
     let series = [
         ("flattening ratio", pts(&|r| r.flattening_ratio)),
         ("height ratio", pts(&|r| r.height_ratio)),

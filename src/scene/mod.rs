@@ -1,6 +1,7 @@
 //! Scene files: parse (TOML, as written), override (`--set path=value`), validate and resolve
 //! once into a solver [`Plan`]. Code below the resolution never re-checks input.
 
+pub mod calibration;
 pub mod geometry;
 pub mod materials;
 pub mod params;
@@ -190,9 +191,30 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             format!("{fixed_rows} fixed rows: the substrate has {ny} rows; allowed [0, {ny}] ({ny}: a rigid wall)"),
         ));
     }
-    let substrate = geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, -(ny as f64) * dp), nx, ny, dp, fixed_rows);
+    let axisymmetric = scene.geometry == plan::Geometry::Axisymmetric;
+    if axisymmetric && (ppd % 2 != 0 || nx % 2 != 0) {
+        return Err(invalid(
+            "resolution.particles_per_diameter",
+            format!(
+                "{ppd} cells across (substrate {nx} columns): an axisymmetric scene needs an even number of both, so that the lattice columns sit at ±Δp/2 and none on the axis"
+            ),
+        ));
+    }
+    // In RZ the lattice keeps the half r = x > 0: columns at Δp/2, 3Δp/2, …
+    let half = |l: plan::Lattice| -> plan::Lattice {
+        if !axisymmetric {
+            return l;
+        }
+        let keep: Vec<bool> = l.positions.iter().map(|x| x.x > 0.0).collect();
+        plan::Lattice {
+            positions: l.positions.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect(),
+            fixed: l.fixed.iter().zip(&keep).filter(|(_, k)| **k).map(|(f, _)| *f).collect(),
+        }
+    };
+    let substrate =
+        half(geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, -(ny as f64) * dp), nx, ny, dp, fixed_rows));
     let gap = scene.particle.gap_spacings * dp;
-    let particle = match (scene.particle.shape, scene.particle.length_m) {
+    let particle = half(match (scene.particle.shape, scene.particle.length_m) {
         (raw::ParticleShape::Disc, None) => geometry::disc(Vec2::new(0.0, 0.5 * d + gap), d, ppd),
         (raw::ParticleShape::Bar, Some(length)) => {
             let rows = ((length / dp).round() as usize).max(1);
@@ -204,7 +226,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         (raw::ParticleShape::Bar, None) => {
             return Err(invalid("particle.length_m", "a bar needs its length (m)".into()));
         }
-    };
+    });
     if scene.window.from_m_per_s >= scene.window.to_m_per_s {
         return Err(invalid(
             "window.to_m_per_s",
@@ -221,6 +243,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
     });
     Ok(Plan {
         name: scene.name.clone(),
+        geometry: scene.geometry,
         smoothing_length_m: h,
         bodies: vec![
             BodyPlan::new(

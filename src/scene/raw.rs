@@ -13,6 +13,10 @@ pub struct Scene {
     pub name: String,
     #[serde(default)]
     pub description: String,
+    /// `plane_strain` (the default) or `axisymmetric` (the particle a sphere or a cylinder on
+    /// its axis; the lattice holds the half r ≥ 0).
+    #[serde(default)]
+    pub geometry: crate::sph::plan::Geometry,
     pub particle: Particle,
     pub substrate: Substrate,
     #[serde(default)]
@@ -272,8 +276,8 @@ impl Default for Window {
 #[serde(deny_unknown_fields)]
 pub struct Calibration {
     /// `nelder_mead` (local, the default) or `particle_swarm` (global search in the box).
-    #[serde(default = "default_solver")]
-    pub solver: String,
+    #[serde(default)]
+    pub solver: SolverKind,
     /// Iteration limit of the solver (of each start, for a multi-start Nelder–Mead).
     #[serde(default = "default_iterations")]
     pub max_iterations: u64,
@@ -289,6 +293,16 @@ pub struct Calibration {
     pub seed: u64,
     pub parameters: Vec<CalibrationParameter>,
     pub targets: Vec<CalibrationTarget>,
+}
+
+/// The calibration's solver, as a study names it (a bad name is refused at parse time with the
+/// allowed ones).
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverKind {
+    #[default]
+    NelderMead,
+    ParticleSwarm,
 }
 
 /// One fitted value: a scene path with bounds.
@@ -432,9 +446,6 @@ fn default_scan() -> u32 {
 }
 fn default_tolerance() -> f64 {
     5.0
-}
-fn default_solver() -> String {
-    "nelder_mead".into()
 }
 fn default_swarm() -> u32 {
     8

@@ -9,9 +9,9 @@
 //! [`Study::plan_at_speed`] writes it into a copy of the plan without resolving (the plan equals
 //! the one a resolve at that speed gives; `tests/suite/scenes.rs` checks it).
 //!
-//! Modules above `scene/` read a study, never the raw [`Scene`]; the `[calibration]` section is
-//! the exception left (its targets read reference data through `study/`), handed over as written
-//! by [`Study::calibration`].
+//! Modules above `scene/` read a study, never the raw [`Scene`]: the `[calibration]` section is
+//! checked here too (`calibration`), its targets handed over as written for `calibrate` to
+//! resolve against the observables and the reference data.
 
 use super::{SceneError, params, raw, resolve};
 use crate::sph::plan::Plan;
@@ -66,6 +66,8 @@ pub struct Study {
     pub criteria: Criteria,
     /// The window search.
     pub window: WindowSettings,
+    /// The `[calibration]` section, checked; `None` without one.
+    pub calibration: Option<super::calibration::Section>,
     scene: raw::Scene,
 }
 
@@ -98,6 +100,11 @@ impl Study {
                 scan_points: w.scan_points as usize,
                 tolerance_m_per_s: w.tolerance_m_per_s,
             },
+            calibration: scene
+                .calibration
+                .as_ref()
+                .map(|c| super::calibration::resolve(c, &scene, path))
+                .transpose()?,
             scene,
         })
     }
@@ -143,14 +150,9 @@ impl Study {
         self.scene.resolution.particles_per_diameter
     }
 
-    /// The cohesive zone as written, if any (for window files).
-    pub fn cohesive_zone(&self) -> Option<&raw::CohesiveZone> {
-        self.scene.contact.cohesive_zone.as_ref()
-    }
-
-    /// The `[calibration]` section as written, if any.
-    pub fn calibration(&self) -> Option<&raw::Calibration> {
-        self.scene.calibration.as_ref()
+    /// The cohesive zone, if any.
+    pub fn cohesive_zone(&self) -> Option<crate::sph::plan::CohesiveZone> {
+        self.plan.contact.and_then(|c| c.cohesive_zone)
     }
 
     /// Bounds of the value at dotted `key` if this study can take it (see `params::settable`).

@@ -58,7 +58,7 @@ impl State {
 pub struct Particles {
     pub bodies: Vec<Body>,
     pub state: State,
-    /// Mass per metre of depth (kg/m).
+    /// Mass: per metre of depth in plane strain (kg/m), of the whole ring in RZ (kg).
     pub m: Vec<f64>,
     /// Body index of each particle.
     pub body: Vec<u32>,
@@ -88,13 +88,14 @@ impl Particles {
         for (b, bp) in plan.bodies.iter().enumerate() {
             let start = state.x.len();
             let rho0 = bp.material.reference_density();
-            let mass = rho0 * bp.spacing_m * bp.spacing_m;
+            let areal = rho0 * bp.spacing_m * bp.spacing_m;
+            let ring = plan.geometry == super::plan::Geometry::Axisymmetric;
             let v0 = Vec2::new(bp.velocity_m_per_s[0], bp.velocity_m_per_s[1]);
             for (x, &f) in bp.lattice.positions.iter().zip(&bp.lattice.fixed) {
                 state.x.push(*x);
                 state.v.push(if f { Vec2::zeros() } else { v0 });
                 state.rho.push(rho0);
-                m.push(mass);
+                m.push(if ring { areal * 2.0 * std::f64::consts::PI * x.x } else { areal });
                 body.push(b as u32);
                 fixed.push(f);
                 if let Some(t) = state.temperature.as_mut() {

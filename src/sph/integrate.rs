@@ -262,17 +262,33 @@ impl Simulation {
         sim
     }
 
-    /// Energy stored in the contact penalty now (J/m; 0 without contact).
+    /// Energy stored in the contact penalty now (J/m in plane strain, J in RZ; 0 without contact).
     pub fn contact_stored_energy(&self) -> f64 {
+        let ring = super::contact::Ring::of(self.plan.geometry);
         self.ws
             .contact
             .as_ref()
-            .map_or(0.0, |k| super::contact::stored_energy(&self.neighbours.cross, &self.particles.state.x, k))
+            .map_or(0.0, |k| super::contact::stored_energy(&self.neighbours.cross, &self.particles.state.x, k, ring))
+    }
+
+    /// Current spacing of particle `i`, √(m_i/ρ_i) with the areal mass in RZ (m): the side of the
+    /// area it stands for in the plane of the lattice.
+    pub fn spacing_of(&self, i: usize) -> f64 {
+        let p = &self.particles;
+        let m = match self.plan.geometry {
+            super::plan::Geometry::PlaneStrain => p.m[i],
+            super::plan::Geometry::Axisymmetric => p.m[i] / (2.0 * std::f64::consts::PI * p.state.x[i].x),
+        };
+        (m / p.state.rho[i]).sqrt()
     }
 
     fn rebuild_neighbours(&mut self) {
         let radius = self.kernel.support() + SKIN_OVER_H * self.kernel.h;
-        self.neighbours = Neighbours::build(&self.particles.state.x, &self.particles.body, radius);
+        let (x, body) = (&self.particles.state.x, &self.particles.body);
+        self.neighbours = match self.plan.geometry {
+            super::plan::Geometry::PlaneStrain => Neighbours::build(x, body, radius),
+            super::plan::Geometry::Axisymmetric => Neighbours::build_mirrored(x, body, radius),
+        };
         self.x_at_build.clone_from(&self.particles.state.x);
         self.counters.neighbour_builds += 1;
     }
@@ -298,6 +314,25 @@ impl Simulation {
     }
 
     /// Advance one time step.
+    /// The rates of the current state, evaluated as the first stage of a step would (for tests and
+    /// diagnostics; the state is not advanced). Bonds are not formed.
+    pub fn rates_now(&mut self) -> &Rates {
+        let state = self.particles.state.clone();
+        passes::evaluate(
+            &self.plan,
+            &self.kernel,
+            &mut self.particles,
+            &state,
+            &self.neighbours,
+            None,
+            None,
+            &mut self.ws,
+            &mut self.rates,
+            &mut self.counters,
+        );
+        &self.rates
+    }
+
     pub fn step(&mut self) -> Result<(), SimulationError> {
         if self.step >= self.plan.time.max_steps {
             return Err(SimulationError::StepLimit {
@@ -564,7 +599,21 @@ impl Simulation {
             })
             .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
             .unwrap_or((0, f64::INFINITY));
-        let (dt, i, limit) = if cfl <= acc { (cfl, cfl_i, "CFL") } else { (acc, acc_i, "acceleration") };
+        let (mut dt, mut i, mut limit) = if cfl <= acc { (cfl, cfl_i, "CFL") } else { (acc, acc_i, "acceleration") };
+        if self.plan.geometry == super::plan::Geometry::Axisymmetric {
+            // The hoop strain rate bounds the step too: |v_r/r| Δt ≤ C.
+            let (hoop_i, hoop) = (0..self.particles.len())
+                .into_par_iter()
+                .map(|i| {
+                    let rate = (st.v[i].x * super::terms::hoop::inv_r(st.x[i].x, h)).abs();
+                    (i, if rate > 0.0 { self.plan.time.courant / rate } else { f64::INFINITY })
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                .unwrap_or((0, f64::INFINITY));
+            if hoop < dt {
+                (dt, i, limit) = (hoop, hoop_i, "hoop strain rate");
+            }
+        }
         let dt = dt.min(self.diffusion_dt);
         // No active bond may open by more than δc in one step.
         let dt = match (self.bonds.as_ref(), self.plan.contact.and_then(|c| c.cohesive_zone)) {
@@ -595,6 +644,13 @@ impl Simulation {
     /// state = saved + dt · rates, then plastic return (plastic work of this update is kept per
     /// particle; `step` books the final one).
     fn advance(&mut self, dt: f64) {
+        // Counted as `Plan::passes` declares them (a test holds the two together).
+        if self.plan.has_plasticity() {
+            self.counters.count("plastic_return");
+            if self.plan.thermal.is_some() {
+                self.counters.count("plastic_heating");
+            }
+        }
         let Particles { bodies, state, fixed, m, .. } = &mut self.particles;
         let saved = &self.saved;
         let rates = &self.rates;
@@ -608,6 +664,23 @@ impl Simulation {
                 *v = saved.v[i] + rates.dv_dt[i] * dt;
             }
         });
+        if self.plan.geometry == super::plan::Geometry::Axisymmetric {
+            // No ring may reach the axis (its areal mass m/(2π r) would blow up): a particle that
+            // comes within the regularisation length of it is put back there, its radial
+            // velocity no longer inward (as Spheral does within 0.1 h).
+            let guard = super::terms::hoop::AXIS_GUARD * self.kernel.h;
+            let hits = state
+                .x
+                .par_iter_mut()
+                .zip(&mut state.v)
+                .filter(|(x, _)| x.x < guard)
+                .map(|(x, v)| {
+                    x.x = guard;
+                    v.x = v.x.max(0.0);
+                })
+                .count();
+            self.counters.axis_guard_hits += hits as u64;
+        }
         state.rho.par_iter_mut().enumerate().for_each(|(i, r)| *r = saved.rho[i] + dt * rates.drho_dt[i]);
         state.e.par_iter_mut().enumerate().for_each(|(i, e)| *e = saved.e[i] + dt * rates.de_dt[i]);
         if let (Some(t), Some(t0), Some(k)) =

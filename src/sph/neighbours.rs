@@ -46,6 +46,11 @@ pub struct Neighbours {
     pub same: PairList,
     /// Pairs between particles of different bodies.
     pub cross: PairList,
+    /// Axisymmetric plans only: same-body pairs (i, j) whose j is taken at its mirror image
+    /// (−x_j, y_j) across the axis, within the search radius of i (j = i included). They complete
+    /// the kernel support of particles near the axis, as mirrored ghosts would, without storing
+    /// ghosts: a loop reads j's fields and mirrors them (`tensor::mirror`).
+    pub mirror: Option<PairList>,
     /// Search radius used (m).
     pub radius: f64,
 }
@@ -59,7 +64,7 @@ impl Neighbours {
         let n = x.len();
         if n == 0 {
             let empty = PairList { offsets: vec![0], j: Vec::new() };
-            return Neighbours { same: empty.clone(), cross: empty, radius };
+            return Neighbours { same: empty.clone(), cross: empty, mirror: None, radius };
         }
         let (mut lo, mut hi) = (x[0], x[0]);
         for p in x {
@@ -136,7 +141,36 @@ impl Neighbours {
             same.j.extend_from_slice(&sj);
             cross.j.extend_from_slice(&cj);
         }
-        Neighbours { same, cross, radius }
+        Neighbours { same, cross, mirror: None, radius }
+    }
+
+    /// [`Neighbours::build`] for an axisymmetric plan: the same lists, plus the mirrored pairs.
+    /// The search runs once over the particles and the mirror images of those within `radius` of
+    /// the axis (appended after them), and keeps, for every real particle, its real pairs as
+    /// `build` does and its pairs with images (same body) as `mirror`.
+    pub fn build_mirrored(x: &[Vec2], body: &[u32], radius: f64) -> Self {
+        let n = x.len();
+        let source: Vec<usize> = (0..n).filter(|&i| x[i].x < radius).collect();
+        let mut xa = x.to_vec();
+        xa.extend(source.iter().map(|&i| Vec2::new(-x[i].x, x[i].y)));
+        let mut ba = body.to_vec();
+        ba.extend(source.iter().map(|&i| body[i]));
+        let all = Neighbours::build(&xa, &ba, radius);
+        let mut same = PairList { offsets: vec![0], j: Vec::new() };
+        let mut cross = PairList { offsets: vec![0], j: Vec::new() };
+        let mut mirror = PairList { offsets: vec![0], j: Vec::new() };
+        for i in 0..n {
+            // Lists are ascending in j, so images (j ≥ n) follow the real neighbours.
+            for &j in &all.same.j[all.same.range(i)] {
+                if (j as usize) < n { same.j.push(j) } else { mirror.j.push(source[j as usize - n] as u32) }
+            }
+            cross.j.extend(all.cross.j[all.cross.range(i)].iter().filter(|&&j| (j as usize) < n));
+            same.offsets.push(same.j.len());
+            cross.offsets.push(cross.j.len());
+            // A particle's own image has its own index in the search, so it is among them.
+            mirror.offsets.push(mirror.j.len());
+        }
+        Neighbours { same, cross, mirror: Some(mirror), radius }
     }
 
     /// Reference O(N²) search, for tests.
@@ -153,7 +187,7 @@ impl Neighbours {
             same.offsets.push(same.j.len());
             cross.offsets.push(cross.j.len());
         }
-        Neighbours { same, cross, radius }
+        Neighbours { same, cross, mirror: None, radius }
     }
 }
 
@@ -168,6 +202,21 @@ pub struct PairKernel {
 impl PairKernel {
     /// Evaluate the kernel on every pair of `list` at positions `x`.
     pub fn compute(&mut self, list: &PairList, x: &[Vec2], kernel: &super::kernel::CubicSpline) {
+        self.compute_with(list, x, kernel, |x| x);
+    }
+
+    /// Evaluate the kernel on the mirrored pairs of `list`: j at its image (−x_j, y_j).
+    pub fn compute_mirrored(&mut self, list: &PairList, x: &[Vec2], kernel: &super::kernel::CubicSpline) {
+        self.compute_with(list, x, kernel, super::tensor::mirror_vec);
+    }
+
+    fn compute_with(
+        &mut self,
+        list: &PairList,
+        x: &[Vec2],
+        kernel: &super::kernel::CubicSpline,
+        image: impl Fn(Vec2) -> Vec2 + Sync,
+    ) {
         let n = list.offsets.len() - 1;
         self.w.resize(list.len(), 0.0);
         self.grad_w.resize(list.len(), Vec2::zeros());
@@ -178,7 +227,7 @@ impl PairKernel {
             for i in rows {
                 for k in list.range(i) {
                     let j = list.j[k] as usize;
-                    let (wk, gk) = kernel.w_and_grad(&(x[i] - x[j]));
+                    let (wk, gk) = kernel.w_and_grad(&(x[i] - image(x[j])));
                     w[k - base] = wk;
                     g[k - base] = gk;
                 }

@@ -16,11 +16,12 @@ use super::contact::cohesive_zone::{self, Bonds, Secant};
 use super::kernel::CubicSpline;
 use super::material::Eos;
 use super::neighbours::{Neighbours, PairKernel};
-use super::plan::Plan;
+use super::plan::{Geometry, Plan};
 use super::tensor::{Mat2, Sym2, Vec2};
 use super::terms::heat_conduction::Conductivity;
 use super::terms::{
-    artificial_stress, artificial_viscosity, continuity, heat_conduction, momentum, stress_rate, velocity_gradient,
+    artificial_stress, artificial_viscosity, continuity, heat_conduction, hoop, momentum, stress_rate,
+    velocity_gradient,
 };
 use rayon::prelude::*;
 use serde::Serialize;
@@ -65,10 +66,12 @@ pub struct Counters {
     pub max_tensile_fraction: f64,
     /// Simulated time skipped by exact free flight (s).
     pub coasted_s: f64,
+    /// Axisymmetric plans: particle updates put back at the axis guard (see `integrate`).
+    pub axis_guard_hits: u64,
 }
 
 impl Counters {
-    fn count(&mut self, pass: &'static str) {
+    pub(crate) fn count(&mut self, pass: &'static str) {
         *self.passes.entry(pass).or_insert(0) += 1;
     }
 }
@@ -92,6 +95,13 @@ pub struct Workspace {
     pub conductivity: Option<Conductivity>,
     /// Penalty constants per particle; present with contact.
     pub contact: Option<contact::Constants>,
+    /// Axisymmetric plans: areal mass μ = m/(2π r) per particle (kg/m), the mass of every pair
+    /// sum; absent in plane strain, where the sums use m itself.
+    pub mu: Option<Vec<f64>>,
+    /// Axisymmetric plans: ε̇_θθ = v_r/r per particle (1/s).
+    pub hoop_rate: Option<Vec<f64>>,
+    /// Kernel values of the mirrored pairs (axisymmetric plans).
+    pub mirror_kernel: PairKernel,
 }
 
 impl Workspace {
@@ -116,6 +126,9 @@ impl Workspace {
             r: plan.artificial_stress.map(|_| (vec![Sym2::ZERO; n], vec![0.0; n])),
             conductivity,
             contact: plan.contact.map(|_| contact::Constants::new(particles)),
+            mu: (plan.geometry == Geometry::Axisymmetric).then(|| vec![0.0; n]),
+            hoop_rate: (plan.geometry == Geometry::Axisymmetric).then(|| vec![0.0; n]),
+            mirror_kernel: PairKernel::default(),
         }
     }
 }
@@ -173,7 +186,18 @@ pub fn evaluate(
 ) {
     let n = particles.len();
     ws.same_kernel.compute(&nbrs.same, &state.x, kernel);
+    if let Some(ml) = nbrs.mirror.as_ref() {
+        ws.mirror_kernel.compute_mirrored(ml, &state.x, kernel);
+    }
     counters.count("kernel");
+    // The mass of the pair sums: m in plane strain, the areal mass μ in RZ (taken out of the
+    // workspace for the stage so that the rest of it can be borrowed beside it).
+    let mut mu = ws.mu.take();
+    if let Some(mu) = mu.as_mut() {
+        hoop::areal_mass(&particles.m, &state.x, mu);
+    }
+    let h = kernel.h;
+    let ring = contact::Ring::of(plan.geometry);
     let contact_viscosity = plan.contact.is_some_and(|c| c.viscosity) && plan.artificial_viscosity.is_some();
     let conduction = ws.conductivity.is_some();
     if plan.contact.is_some() && (contact_viscosity || conduction) {
@@ -182,23 +206,44 @@ pub fn evaluate(
 
     update_pressure(particles, state);
     counters.count("equation_of_state");
+    let mass: &[f64] = mu.as_deref().unwrap_or(&particles.m);
+    let mirror = nbrs.mirror.as_ref().map(|ml| (ml, &ws.mirror_kernel));
 
-    velocity_gradient::compute(
-        &nbrs.same,
-        &ws.same_kernel,
-        &state.x,
-        &state.v,
-        &particles.m,
-        &state.rho,
-        &mut ws.l,
-        &mut ws.b_inv,
-    );
+    let (same, kern) = (&nbrs.same, &ws.same_kernel);
+    let (x, v, rho) = (&state.x, &state.v, &state.rho);
+    match plan.geometry {
+        Geometry::PlaneStrain => {
+            velocity_gradient::compute(&hoop::Flat, same, kern, x, v, mass, rho, mirror, &mut ws.l, &mut ws.b_inv)
+        }
+        Geometry::Axisymmetric => velocity_gradient::compute(
+            &hoop::Rings { x },
+            same,
+            kern,
+            x,
+            v,
+            mass,
+            rho,
+            mirror,
+            &mut ws.l,
+            &mut ws.b_inv,
+        ),
+    }
     counters.count("velocity_gradient");
+    if let Some(rate) = ws.hoop_rate.as_mut() {
+        hoop::strain_rate(&state.x, &state.v, h, rate);
+    }
     continuity::compute(&state.rho, &ws.l, &mut rates.drho_dt);
     counters.count("continuity");
     for b in &particles.bodies {
         let r = b.range.clone();
-        stress_rate::compute(b.material.shear_modulus(), &state.s[r.clone()], &ws.l[r.clone()], &mut rates.ds_dt[r]);
+        let hoop_rate = ws.hoop_rate.as_deref().map(|h| &h[r.clone()]);
+        stress_rate::compute(
+            b.material.shear_modulus(),
+            &state.s[r.clone()],
+            &ws.l[r.clone()],
+            hoop_rate,
+            &mut rates.ds_dt[r],
+        );
     }
     counters.count("stress_rate");
 
@@ -210,7 +255,7 @@ pub fn evaluate(
         *sp = sigma.component_mul(&l[i]).sum() / state.rho[i];
     });
     if let (Some(art), Some((r, w_spacing))) = (plan.artificial_stress, ws.r.as_mut()) {
-        artificial_stress::compute(art.epsilon, kernel, p, &state.s, &particles.m, &state.rho, r, w_spacing);
+        artificial_stress::compute(art.epsilon, kernel, p, &state.s, mass, &state.rho, r, w_spacing);
         counters.count("artificial_stress");
         let tensile = r.iter().filter(|r| **r != Sym2::ZERO).count() as f64 / n.max(1) as f64;
         counters.max_tensile_fraction = counters.max_tensile_fraction.max(tensile);
@@ -219,13 +264,12 @@ pub fn evaluate(
     let fields = momentum::Fields {
         x: &state.x,
         v: &state.v,
-        m: &particles.m,
+        m: mass,
         rho: &state.rho,
         c: &particles.c,
         corrected_stress: &ws.corrected_stress,
         stress_power: &ws.stress_power,
     };
-    let h = kernel.h;
     for b in &particles.bodies {
         let range = b.range.clone();
         let out = momentum::Rates {
@@ -241,32 +285,35 @@ pub fn evaluate(
             .artificial_stress
             .zip(ws.r.as_ref())
             .map(|(art, (r, w_spacing))| artificial_stress::Monaghan { r, w_spacing, exponent: art.exponent });
-        match (plan.artificial_viscosity, tensile) {
-            (Some(av), Some(t)) => {
-                momentum::compute(first, same, kern, &fields, &artificial_viscosity::Monaghan::new(&av, h), &t, out)
+        let av = plan.artificial_viscosity;
+        match plan.geometry {
+            Geometry::PlaneStrain => {
+                body_momentum(&hoop::Flat, first, same, kern, &fields, av, tensile, h, mirror, out)
             }
-            (Some(av), None) => momentum::compute(
-                first,
-                same,
-                kern,
-                &fields,
-                &artificial_viscosity::Monaghan::new(&av, h),
-                &artificial_stress::Off,
-                out,
-            ),
-            (None, Some(t)) => momentum::compute(first, same, kern, &fields, &artificial_viscosity::Off, &t, out),
-            (None, None) => {
-                momentum::compute(first, same, kern, &fields, &artificial_viscosity::Off, &artificial_stress::Off, out)
+            Geometry::Axisymmetric => {
+                body_momentum(&hoop::Rings { x: &state.x }, first, same, kern, &fields, av, tensile, h, mirror, out)
             }
         }
     }
     counters.count("momentum_energy");
     counters.same_pair_visits += nbrs.same.len() as u64;
+    if let Some(rate) = ws.hoop_rate.as_deref() {
+        hoop::add(&state.x, &state.rho, p, &state.s, rate, h, &mut rates.drho_dt, &mut rates.dv_dt, &mut rates.de_dt);
+        counters.count("hoop");
+    }
 
     if let (Some(contact_plan), Some(constants), Some(power), Some(heating)) =
         (plan.contact, ws.contact.as_ref(), rates.interface_power.as_mut(), rates.interface_heating.as_mut())
     {
-        let cf = contact::Fields { x: &state.x, v: &state.v, m: &particles.m, rho: &state.rho, c: &particles.c };
+        let cf = contact::Fields {
+            x: &state.x,
+            v: &state.v,
+            m: &particles.m,
+            mu: mass,
+            rho: &state.rho,
+            c: &particles.c,
+            ring,
+        };
         let out = contact::Rates {
             dv_dt: &mut rates.dv_dt,
             de_dt: &mut rates.de_dt,
@@ -288,7 +335,8 @@ pub fn evaluate(
         counters.count("contact");
         counters.cross_pair_visits += nbrs.cross.len() as u64;
         if let (Some(zone), Some(bonds)) = (contact_plan.cohesive_zone, bonds) {
-            let bf = cohesive_zone::Fields { x: &state.x, v: &state.v, m: &particles.m, rho: &state.rho };
+            let bf =
+                cohesive_zone::Fields { x: &state.x, v: &state.v, m: &particles.m, mu: mass, rho: &state.rho, ring };
             rates.bond_power = bonds.accumulate(&zone, &bf, secant, &mut rates.dv_dt, &particles.fixed);
             counters.count("cohesive_zone");
         }
@@ -298,41 +346,107 @@ pub fn evaluate(
         (ws.conductivity.as_ref(), rates.dtemp_dt.as_mut(), state.temperature.as_ref())
     {
         dt.fill(0.0);
-        heat_conduction::accumulate(
-            &nbrs.same,
-            &ws.same_kernel,
-            &state.x,
-            &particles.m,
-            &state.rho,
-            temp,
-            cond,
-            h,
-            None,
-            dt,
-        );
-        if let Some(k) = ws.contact.as_ref() {
-            heat_conduction::accumulate(
-                &nbrs.cross,
-                &ws.cross_kernel,
-                &state.x,
-                &particles.m,
-                &state.rho,
-                temp,
-                cond,
-                h,
-                Some(&k.spacing_m),
-                dt,
-            );
+        let spacing = ws.contact.as_ref().map(|k| &k.spacing_m[..]);
+        let cross = (&nbrs.cross, &ws.cross_kernel);
+        let same = (&nbrs.same, &ws.same_kernel);
+        let (x, rho) = (&state.x, &state.rho);
+        match plan.geometry {
+            Geometry::PlaneStrain => conduct(&hoop::Flat, same, cross, None, x, mass, rho, temp, cond, h, spacing, dt),
+            Geometry::Axisymmetric => {
+                conduct(&hoop::Rings { x }, same, cross, mirror, x, mass, rho, temp, cond, h, spacing, dt)
+            }
         }
         // One thermal state: conducted heat leaves or enters e as it leaves or enters T.
         rates.de_dt.par_iter_mut().enumerate().for_each(|(i, de)| *de += cond.c_p[i] * dt[i]);
         counters.count("heat_conduction");
     }
 
+    ws.mu = mu;
     let fixed = &particles.fixed;
     rates.dv_dt.par_iter_mut().enumerate().for_each(|(i, a)| {
         if fixed[i] {
             *a = Vec2::zeros();
         }
     });
+}
+
+/// The momentum and energy pair loop of one body with its optional pair terms (one
+/// instantiation per combination of viscosity, artificial stress and pair weight).
+#[allow(clippy::too_many_arguments)]
+fn body_momentum<W: hoop::PairWeight>(
+    weight: &W,
+    first: usize,
+    same: &super::neighbours::PairList,
+    kern: &PairKernel,
+    fields: &momentum::Fields,
+    av: Option<super::plan::ArtificialViscosity>,
+    tensile: Option<artificial_stress::Monaghan>,
+    h: f64,
+    mirror: Option<(&super::neighbours::PairList, &PairKernel)>,
+    out: momentum::Rates,
+) {
+    match (av, tensile) {
+        (Some(av), Some(t)) => momentum::compute(
+            weight,
+            first,
+            same,
+            kern,
+            fields,
+            &artificial_viscosity::Monaghan::new(&av, h),
+            &t,
+            mirror,
+            out,
+        ),
+        (Some(av), None) => momentum::compute(
+            weight,
+            first,
+            same,
+            kern,
+            fields,
+            &artificial_viscosity::Monaghan::new(&av, h),
+            &artificial_stress::Off,
+            mirror,
+            out,
+        ),
+        (None, Some(t)) => {
+            momentum::compute(weight, first, same, kern, fields, &artificial_viscosity::Off, &t, mirror, out)
+        }
+        (None, None) => momentum::compute(
+            weight,
+            first,
+            same,
+            kern,
+            fields,
+            &artificial_viscosity::Off,
+            &artificial_stress::Off,
+            mirror,
+            out,
+        ),
+    }
+}
+
+/// The conduction sums of a stage: same-body pairs, mirrored pairs (RZ) and, with contact,
+/// touching cross-body pairs, each weighted by `weight`.
+#[allow(clippy::too_many_arguments)]
+fn conduct<W: hoop::PairWeight>(
+    weight: &W,
+    same: (&super::neighbours::PairList, &PairKernel),
+    cross: (&super::neighbours::PairList, &PairKernel),
+    mirror: Option<(&super::neighbours::PairList, &PairKernel)>,
+    x: &[Vec2],
+    mass: &[f64],
+    rho: &[f64],
+    temp: &[f64],
+    cond: &Conductivity,
+    h: f64,
+    spacing: Option<&[f64]>,
+    dt: &mut [f64],
+) {
+    heat_conduction::accumulate(weight, same.0, same.1, x, mass, rho, temp, cond, h, None, |x| x, dt);
+    if let Some((ml, mk)) = mirror {
+        heat_conduction::accumulate(weight, ml, mk, x, mass, rho, temp, cond, h, None, super::tensor::mirror_vec, dt);
+    }
+    if let Some(spacing) = spacing {
+        heat_conduction::accumulate(weight, cross.0, cross.1, x, mass, rho, temp, cond, h, Some(spacing), |x| x, dt);
+    }
 }

@@ -7,7 +7,7 @@
 
 use super::material::Material;
 use super::tensor::Vec2;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Particles of one body as generated on a lattice (positions in m).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -149,10 +149,35 @@ pub struct OutputControl {
     pub history_interval_s: f64,
 }
 
+/// The geometry of a plan. Plane strain: bodies are infinitely long in z, positions (x, y), masses
+/// and energies per metre of depth. Axisymmetric (RZ): x is the radius r ≥ 0 and y the axis z;
+/// every particle is a ring of mass 2π r ρ A, energies are in J, and the sums of every term run
+/// over the areal mass μ = m/(2π r), with the hoop terms of `terms::hoop` and mirrored neighbours
+/// across the axis (see `neighbours`).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Geometry {
+    #[default]
+    PlaneStrain,
+    Axisymmetric,
+}
+
+impl Geometry {
+    /// How many times the modelled width a body's lattice width stands for: 1 in plane strain,
+    /// 2 in RZ, where the lattice holds one half (r ≥ 0) of a diameter.
+    pub fn width_factor(self) -> f64 {
+        match self {
+            Geometry::PlaneStrain => 1.0,
+            Geometry::Axisymmetric => 2.0,
+        }
+    }
+}
+
 /// The resolved plan of one simulation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Plan {
     pub name: String,
+    pub geometry: Geometry,
     /// Smoothing length h (m).
     pub smoothing_length_m: f64,
     pub bodies: Vec<BodyPlan>,
@@ -168,6 +193,11 @@ impl Plan {
     /// Total number of particles.
     pub fn particle_count(&self) -> usize {
         self.bodies.iter().map(|b| b.particles).sum()
+    }
+
+    /// Diameter (plane strain: width) of body `b` as its lattice resolves it (m).
+    pub fn diameter_m(&self, b: usize) -> f64 {
+        self.bodies[b].width_m() * self.geometry.width_factor()
     }
 
     /// Whether any body carries plastic strain.
@@ -197,6 +227,9 @@ impl Plan {
         }
         if self.thermal.is_some() && self.has_plasticity() {
             p.push("plastic_heating");
+        }
+        if self.geometry == Geometry::Axisymmetric {
+            p.push("hoop");
         }
         p
     }

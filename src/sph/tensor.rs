@@ -113,3 +113,22 @@ impl Mul<f64> for Sym2 {
         Sym2 { xx: self.xx * a, yy: self.yy * a, xy: self.xy * a }
     }
 }
+
+/// Mirror image of a vector across the axis x = 0 of an axisymmetric plan: (−x, y).
+#[inline]
+pub fn mirror_vec(v: Vec2) -> Vec2 {
+    Vec2::new(-v.x, v.y)
+}
+
+/// Mirror image of a 2 × 2 tensor across the axis: M A M with M = diag(−1, 1) (the off-diagonal
+/// components change sign).
+#[inline]
+pub fn mirror_mat(a: Mat2) -> Mat2 {
+    Mat2::new(a[(0, 0)], -a[(0, 1)], -a[(1, 0)], a[(1, 1)])
+}
+
+/// Mirror image of a symmetric tensor across the axis (xy changes sign).
+#[inline]
+pub fn mirror_sym(s: Sym2) -> Sym2 {
+    Sym2 { xx: s.xx, yy: s.yy, xy: -s.xy }
+}

@@ -41,7 +41,7 @@ pub struct CaseA {
 /// Run Case A, sampling shapes every `interval_s` (s).
 pub fn run(plan: Plan, interval_s: f64) -> Result<CaseA, SimulationError> {
     let start = Instant::now();
-    let d = plan.bodies[PARTICLE].width_m();
+    let d = plan.diameter_m(PARTICLE);
     let mut sim = Simulation::new(plan);
     let e0 = diagnostics::energy(&sim);
     let (mut rows, mut frames) = (Vec::new(), Vec::new());

@@ -120,7 +120,7 @@ impl Surface {
                 let r = (p.state.x[i] - p.state.x[j]).norm();
                 seen.interacting |= crate::sph::contact::touching(r, spacing(i), spacing(j));
                 self.closest[i] = self.closest[i].min(r);
-                if r <= CONTACT_RANGE * contact_distance(&p.m, &p.state.rho, i, j) {
+                if r <= CONTACT_RANGE * contact_distance(sim, i, j) {
                     self.ever[i] = true;
                     seen.touching = true;
                 }

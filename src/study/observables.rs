@@ -90,7 +90,8 @@ pub fn attached_extent(sim: &Simulation, body: usize) -> (Vec2, Vec2) {
 pub fn impact(sim: &Simulation) -> Impact {
     let bodies = &sim.particles.bodies;
     let particle = &bodies[PARTICLE];
-    let d0 = sim.plan.bodies[PARTICLE].width_m();
+    let d0 = sim.plan.diameter_m(PARTICLE);
+    let rz = sim.plan.geometry == crate::sph::plan::Geometry::Axisymmetric;
     let (lo, hi) = attached_extent(sim, PARTICLE);
     let (centre, velocity) = diagnostics::body_centre(sim, PARTICLE);
     let (crater_depth_m, crater_width_m) = if bodies.len() > SUBSTRATE {
@@ -121,7 +122,10 @@ pub fn impact(sim: &Simulation) -> Impact {
                 while hi + 1 < row.len() && row[hi + 1].2 > 0.5 * sub.spacing_m {
                     hi += 1;
                 }
-                (row[k].2, row[hi].1 - row[lo].1 + sub.spacing_m)
+                // In RZ the row starts at the axis: the crater's diameter is twice its outer radius.
+                let width =
+                    if rz { 2.0 * (row[hi].1 + 0.5 * sub.spacing_m) } else { row[hi].1 - row[lo].1 + sub.spacing_m };
+                (row[k].2, width)
             }
             Some(k) => (row[k].2.max(0.0), 0.0),
             None => (0.0, 0.0),
@@ -131,7 +135,9 @@ pub fn impact(sim: &Simulation) -> Impact {
     };
     let contact_length_m = contact_length(sim);
     Impact {
-        flattening_ratio: (hi.x - lo.x + particle.spacing_m) / d0,
+        // In RZ the attached piece spans r = 0 … its outer radius: its diameter is twice that.
+        flattening_ratio: if rz { 2.0 * (hi.x + 0.5 * particle.spacing_m) } else { hi.x - lo.x + particle.spacing_m }
+            / d0,
         height_ratio: (hi.y - lo.y + particle.spacing_m) / d0,
         particle_velocity_m_per_s: [velocity.x, velocity.y],
         particle_centre_y_m: centre.y,
@@ -152,10 +158,10 @@ pub fn contact_length(sim: &Simulation) -> f64 {
         .filter(|&i| {
             list.range(i).any(|k| {
                 let j = list.j[k] as usize;
-                (p.state.x[i] - p.state.x[j]).norm() <= CONTACT_RANGE * contact_distance(&p.m, &p.state.rho, i, j)
+                (p.state.x[i] - p.state.x[j]).norm() <= CONTACT_RANGE * contact_distance(sim, i, j)
             })
         })
-        .fold(0.0, |acc, i| acc + (p.m[i] / p.state.rho[i]).sqrt())
+        .fold(0.0, |acc, i| acc + sim.spacing_of(i))
 }
 
 /// Interface length held by active cohesive bonds, counted on the particle body (m): the
@@ -163,11 +169,9 @@ pub fn contact_length(sim: &Simulation) -> f64 {
 pub fn bonded_length(sim: &Simulation) -> f64 {
     let p = &sim.particles;
     match &sim.bonds {
-        Some(b) => p.bodies[PARTICLE]
-            .range
-            .clone()
-            .filter(|&i| b.is_bonded(i))
-            .fold(0.0, |acc, i| acc + (p.m[i] / p.state.rho[i]).sqrt()),
+        Some(b) => {
+            p.bodies[PARTICLE].range.clone().filter(|&i| b.is_bonded(i)).fold(0.0, |acc, i| acc + sim.spacing_of(i))
+        }
         None => 0.0,
     }
 }
@@ -295,7 +299,7 @@ pub static REGISTRY: &[Observable] = &[
     Observable {
         name: "crater_depth_over_d",
         description: "crater depth over the particle's initial diameter",
-        measure: |s| s.impact.crater_depth_m / s.sim.plan.bodies[PARTICLE].width_m(),
+        measure: |s| s.impact.crater_depth_m / s.sim.plan.diameter_m(PARTICLE),
     },
     Observable {
         name: "crater_width_m",

@@ -22,6 +22,17 @@ pub enum ProfileBody {
     Substrate,
 }
 
+/// How a profile's points were obtained (a bad name is refused at parse time with the allowed
+/// ones).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Obtained {
+    Digitised,
+    Copied,
+    /// Made by this solver: for tests only.
+    Synthetic,
+}
+
 /// A profile file as written.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -33,7 +44,7 @@ pub struct Profile {
     pub time_s: f64,
     pub body: ProfileBody,
     /// How the points were obtained: digitised, copied, or synthetic (tests only).
-    pub obtained: String,
+    pub obtained: Obtained,
     /// Particle diameter of the reference (m).
     pub diameter_m: f64,
     /// Boundary points (x/D, y/D), origin at the impact point on the initial surface, y up.
@@ -69,9 +80,6 @@ pub fn load(path: &Path) -> Result<Profile, SceneError> {
     }
     if !(p.diameter_m > 0.0 && p.diameter_m < 1e-2) {
         return Err(invalid(path, "diameter_m", format!("{} m: allowed (0, 1e-2)", p.diameter_m)));
-    }
-    if !["digitised", "copied", "synthetic"].contains(&p.obtained.as_str()) {
-        return Err(invalid(path, "obtained", format!("'{}': allowed digitised, copied, synthetic", p.obtained)));
     }
     Ok(p)
 }

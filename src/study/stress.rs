@@ -18,6 +18,25 @@ use std::time::Instant;
 /// `time.max_energy_drift`, so a cell beyond it stops with that diagnosis instead of finishing.
 pub const ENERGY_BOUND: f64 = 0.05;
 
+/// How a cell ended.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Reached its end time.
+    Finished,
+    /// Stopped with a diagnosis (diverged, broke an invariant, ran out of steps).
+    Stopped,
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Finished => "finished",
+            Status::Stopped => "stopped",
+        })
+    }
+}
+
 /// One cell of the grid.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Cell {
@@ -25,8 +44,7 @@ pub struct Cell {
     pub courant: f64,
     pub particles_per_diameter: u32,
     pub end_time_s: f64,
-    /// "finished" or "stopped".
-    pub status: &'static str,
+    pub status: Status,
     pub diagnosis: Option<String>,
     pub steps: u64,
     pub reached_time_s: f64,
@@ -100,7 +118,7 @@ pub fn cell(plan: Plan, speed: f64, ppd: u32) -> Cell {
         courant,
         particles_per_diameter: ppd,
         end_time_s,
-        status: if diagnosis.is_none() { "finished" } else { "stopped" },
+        status: if diagnosis.is_none() { Status::Finished } else { Status::Stopped },
         energy_closes: diagnosis.is_none() && err <= ENERGY_BOUND,
         diagnosis,
         steps: sim.step,

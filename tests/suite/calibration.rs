@@ -50,10 +50,17 @@ fn recovers_johnson_cook_a_and_resumes_from_cache() {
     let again = calibrate::run(problem(&text.replace("max_iterations = 25", "max_iterations = 20"), &cache)).unwrap();
     assert_eq!(again.best, fit.best);
     assert_eq!(again.stats.runs, 0, "a resumed run must find every point in the cache: {:?}", again.stats);
+    // Replayed from the cache, it still reports what its simulations cost when they ran.
+    assert!(fit.stats.simulations > 0 && fit.stats.simulation_wall_s > 0.0, "{:?}", fit.stats);
+    assert_eq!(
+        (again.stats.simulations, again.stats.simulation_wall_s),
+        (fit.stats.simulations, fit.stats.simulation_wall_s)
+    );
     let _ = std::fs::remove_dir_all(&cache);
 }
 
-/// A parameter of a term the scene does not use, or an unknown path, is an error naming it.
+/// A parameter of a term the scene does not use, or an unknown path, is an error naming it, raised
+/// when the study is resolved (before any command runs).
 #[test]
 fn parameters_of_unused_terms_are_refused() {
     let base = std::fs::read_to_string(common::root("studies/calibrate-cu-jc.toml")).unwrap();
@@ -64,26 +71,11 @@ fn parameters_of_unused_terms_are_refused() {
         ("materials.cu_ofhc.johnson_cook.a_pa", "particle.colour"),
     ] {
         let text = base.replacen(&format!("path = \"{bad}\""), &format!("path = \"{needle}\""), 1);
-        let study =
-            Study::from_scene(scene::parse(&path, &text, &[]).unwrap(), &path, &materials::default_data_dir()).unwrap();
-        let err = calibrate::parameters(&study).expect_err("must be refused").to_string();
-        assert!(err.contains("calibration.parameters[0]"), "{err}");
+        let err = Study::from_scene(scene::parse(&path, &text, &[]).unwrap(), &path, &materials::default_data_dir())
+            .expect_err("the study must be refused when it is resolved")
+            .to_string();
+        assert!(err.contains("calibration.parameters[0]") && err.contains("calibrate-cu-jc.toml"), "{err}");
     }
-}
-
-/// A judged impact at `speed` with rebound distance `distance` and threshold 1 (synthetic: the
-/// window code reads only speed, outcome and the two distances).
-fn judged(speed: f64, distance: f64) -> coldspray::study::impact::ImpactResult {
-    let energy = serde_json::to_value(coldspray::sph::diagnostics::Energy::default()).unwrap();
-    serde_json::from_value(serde_json::json!({
-        "speed_m_per_s": speed, "outcome": if distance > 1.0 { "rebounded" } else { "deposited" },
-        "rebound_distance_m": distance, "rebound_distance_extrapolated": false, "rebound_threshold_m": 1.0,
-        "contact_time_s": 0.0, "observed_at_s": 0.0, "stopped_early": false, "restitution": 0.0,
-        "bonded_length_m": 0.0, "bonds": null, "flattening_ratio": 1.0, "height_ratio": 1.0,
-        "crater_depth_m": 0.0, "interface_max_temperature_k": null, "interface_max_plastic_strain": 0.0,
-        "energy": energy, "particles": 1, "steps": 1, "wall_time_s": 0.0
-    }))
-    .unwrap()
 }
 
 /// Known case of the continuous window ends: with a rebound distance linear in speed on each
@@ -95,14 +87,14 @@ fn smooth_window_ends_are_the_margin_zeros() {
     use coldspray::study::window::{WindowSettings, search};
     let settings = WindowSettings { from_m_per_s: 300.0, to_m_per_s: 1200.0, scan_points: 7, tolerance_m_per_s: 5.0 };
     let (v1, v2) = (412.7, 640.3);
-    let eval = |v: f64| -> Result<_, ()> { Ok(judged(v, 1.0 + ((v1 - v).max(v - v2)) / 100.0)) };
+    let eval = |v: f64| -> Result<_, ()> { Ok(common::judged(v, 1.0 + ((v1 - v).max(v - v2)) / 100.0)) };
     let w = search(&settings, &eval).unwrap();
     let ends = w.smooth_ends();
     eprintln!("bisection {:?} {:?}, smooth {ends:?}", w.v_cr_m_per_s, w.v_max_m_per_s);
     assert!((ends.v_cr_m_per_s - v1).abs() < 1e-9 && (ends.v_max_m_per_s - v2).abs() < 1e-9, "{ends:?}");
     assert_eq!(ends.missing_margin, 0.0);
     assert!((w.v_cr_m_per_s.unwrap() - v1).abs() <= 5.0 && (w.v_max_m_per_s.unwrap() - v2).abs() <= 5.0);
-    let none = |v: f64| -> Result<_, ()> { Ok(judged(v, 1.1 + (v - 700.0).abs() / 1000.0)) };
+    let none = |v: f64| -> Result<_, ()> { Ok(common::judged(v, 1.1 + (v - 700.0).abs() / 1000.0)) };
     let ends = search(&settings, &none).unwrap().smooth_ends();
     assert_eq!((ends.v_cr_m_per_s, ends.v_max_m_per_s), (750.0, 750.0), "{ends:?}");
     assert!((ends.missing_margin - 0.15).abs() < 1e-12, "{ends:?}");
@@ -153,7 +145,9 @@ fn recovers_cohesive_strength_from_rebound_distances() {
         fit.best[0], fit.cost, fit.iterations, fit.stats, fit.intervals, fit.warnings
     );
     assert!((fit.best[0] - truth).abs() < 0.15 * truth, "recovered sigma0 = {:e}", fit.best[0]);
-    // The calibration page of this run, pinned (wall time and version fixed), and its files.
+    // The calibration page of this run, pinned (wall times and version fixed), and its files.
+    let mut fit = fit;
+    fit.stats.simulation_wall_s = 0.0;
     let run = report::calibration::CalibrationRun {
         study: "cohesive recovery test".into(),
         name: "recovery".into(),
@@ -249,26 +243,4 @@ fn profile_target_is_zero_on_its_own_boundary() {
         .to_string();
     assert!(err.contains("calibration.targets[0].profile"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// Regression: the evaluation cache key skipped the lattice. `BodyPlan.lattice` is
-/// `#[serde(skip)]` (summaries stay small), so two plans that differ only in where the particles
-/// sit — a different `particle.gap_spacings`, which is calibratable — serialised to the same JSON
-/// and the second hit the first one's cached result. The key now carries a hash of every lattice.
-#[test]
-fn cache_key_covers_the_lattice() {
-    use coldspray::calibrate::plan_key;
-    let a = common::plan("studies/al-steel-window.toml", &["resolution.particles_per_diameter=8"]);
-    let b = common::plan(
-        "studies/al-steel-window.toml",
-        &["resolution.particles_per_diameter=8", "particle.gap_spacings=12"],
-    );
-    assert_eq!(a.particle_count(), b.particle_count(), "same counts: only the lattice differs");
-    assert_eq!(
-        serde_json::to_string(&a).unwrap(),
-        serde_json::to_string(&b).unwrap(),
-        "the plan JSON alone cannot tell them apart"
-    );
-    assert_ne!(plan_key(&a), plan_key(&b));
-    assert_eq!(plan_key(&a), plan_key(&a.clone()));
 }

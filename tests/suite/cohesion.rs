@@ -37,7 +37,7 @@ fn drive(zone: &CohesiveZone, dp: f64, steps: &[Vec2]) -> (Vec<f64>, Bonds) {
         let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
         let power = bonds.accumulate(
             zone,
-            &Fields { x: &x_mid, v: &v, m: &m, rho: &rho },
+            &Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre },
             Some(&Secant { dt, x_start: &x_start }),
             &mut dv,
             &[false; 2],

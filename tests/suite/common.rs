@@ -59,6 +59,7 @@ pub fn two_blocks(
     let top = geometry::rectangle(Vec2::new(0.0, 0.0), nx, ny_top, dp, 0);
     let bottom = geometry::rectangle(Vec2::new(0.0, -(ny_bottom as f64) * dp), nx, ny_bottom, dp, fixed_rows);
     Plan {
+        geometry: coldspray::sph::plan::Geometry::PlaneStrain,
         name: "two-blocks".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![
@@ -82,4 +83,19 @@ pub fn two_blocks(
 
 fn material_of(name: &str) -> Material {
     material(name, true)
+}
+
+/// A judged impact at `speed` with rebound distance `distance` and threshold 1 (synthetic: the
+/// window code reads only speed, outcome and the two distances).
+pub fn judged(speed: f64, distance: f64) -> coldspray::study::impact::ImpactResult {
+    let energy = serde_json::to_value(coldspray::sph::diagnostics::Energy::default()).unwrap();
+    serde_json::from_value(serde_json::json!({
+        "speed_m_per_s": speed, "outcome": if distance > 1.0 { "rebounded" } else { "deposited" },
+        "rebound_distance_m": distance, "rebound_distance_extrapolated": false, "rebound_threshold_m": 1.0,
+        "contact_time_s": 0.0, "observed_at_s": 0.0, "stopped_early": false, "restitution": 0.0,
+        "bonded_length_m": 0.0, "bonds": null, "flattening_ratio": 1.0, "height_ratio": 1.0,
+        "crater_depth_m": 0.0, "interface_max_temperature_k": null, "interface_max_plastic_strain": 0.0,
+        "energy": energy, "particles": 1, "steps": 1, "wall_time_s": 0.0
+    }))
+    .unwrap()
 }

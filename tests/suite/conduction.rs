@@ -40,6 +40,7 @@ fn conduction_matches_error_function_and_conserves_heat() {
     // Diffusion length 2√(α t) = 8 Δp.
     let t_end = (8.0 * dp).powi(2) / (4.0 * alpha);
     let plan = Plan {
+        geometry: coldspray::sph::plan::Geometry::PlaneStrain,
         name: "conduction".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![BodyPlan::new("block", material, dp, lattice, Vec2::zeros(), 300.0)],

@@ -88,7 +88,18 @@ fn corrected_velocity_gradient_is_exact_for_linear_fields() {
     let rho = vec![8930.0; x.len()];
     let mut l = vec![Mat2::zeros(); x.len()];
     let mut b_inv = vec![Mat2::identity(); l.len()];
-    velocity_gradient::compute(&nbrs.same, &kern, &x, &v, &m, &rho, &mut l, &mut b_inv);
+    velocity_gradient::compute(
+        &coldspray::sph::terms::hoop::Flat,
+        &nbrs.same,
+        &kern,
+        &x,
+        &v,
+        &m,
+        &rho,
+        None,
+        &mut l,
+        &mut b_inv,
+    );
     for (i, l_i) in l.iter().enumerate() {
         let err = (l_i - g).abs().max() / g.abs().max();
         assert!(err < 1e-9, "particle {i} at {:?}: L = {l_i}", x[i]);

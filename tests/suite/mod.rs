@@ -1,4 +1,5 @@
 mod analytic;
+mod axisymmetric;
 mod calibration;
 mod cohesion;
 pub mod common;
@@ -11,6 +12,7 @@ mod invariants;
 mod kernel;
 mod material;
 mod neighbours;
+mod regression;
 mod reports;
 mod runs;
 mod scenes;

@@ -132,9 +132,18 @@ fn disabled_terms_leave_no_pass_and_no_field() {
     assert!(!sim.counters.passes.contains_key("artificial_stress"));
     assert_eq!(sim.counters.passes["momentum_energy"], 10, "two stages per step");
 
+    let declared: std::collections::BTreeSet<&str> = passes.iter().copied().collect();
+    let counted: std::collections::BTreeSet<&str> = sim.counters.passes.keys().copied().collect();
+    assert_eq!(declared, counted, "what the plan declares is what runs");
+
     // With the sections present, the passes run every stage.
     let plan = common::plan(CASE_A, &["resolution.particles_per_diameter=8"]);
+    let declared: std::collections::BTreeSet<&str> = plan.passes().into_iter().collect();
     let sim = common::run_steps(plan, 5);
+    let counted: std::collections::BTreeSet<&str> = sim.counters.passes.keys().copied().collect();
+    assert_eq!(declared, counted, "what the plan declares is what runs");
+    assert_eq!(sim.counters.passes["plastic_return"], 10);
+    assert_eq!(sim.counters.passes["plastic_heating"], 10);
     assert_eq!(sim.counters.passes["heat_conduction"], 10);
     assert_eq!(sim.counters.passes["artificial_stress"], 10);
     assert!(sim.particles.state.temperature.is_some());

@@ -33,7 +33,7 @@ fn every_cell_closes_or_stops_cleanly() {
             c.speed_m_per_s, c.courant, c.status, c.energy_error_over_initial_kinetic, c.diagnosis
         );
         match c.status {
-            "finished" => {
+            stress::Status::Finished => {
                 assert!(c.all_finite, "{c:?}");
                 assert!(c.energy_closes, "finished with an open energy budget: {c:?}");
             }
@@ -41,5 +41,5 @@ fn every_cell_closes_or_stops_cleanly() {
         }
         assert!(c.steps <= grid.max_steps);
     }
-    assert!(cells.iter().any(|c| c.status == "stopped"), "Courant 3 must stop some cell");
+    assert!(cells.iter().any(|c| c.status == stress::Status::Stopped), "Courant 3 must stop some cell");
 }

@@ -41,6 +41,7 @@ fn longitudinal_wave_speed_in_plane_strain() {
     let h = 1.3 * dp;
     let t_end = 35.0 * dp / c_l;
     let plan = Plan {
+        geometry: coldspray::sph::plan::Geometry::PlaneStrain,
         name: "wave".into(),
         smoothing_length_m: h,
         bodies: vec![BodyPlan::new("block", material, dp, lattice, Vec2::zeros(), 293.0)],

@@ -128,8 +128,13 @@ pub struct Bonds {
 pub struct Fields<'a> {
     pub x: &'a [Vec2],
     pub v: &'a [Vec2],
+    /// Mass (per metre in plane strain, of the ring in RZ).
     pub m: &'a [f64],
+    /// Areal mass for the interface share √(μ/ρ) (`m` in plane strain).
+    pub mu: &'a [f64],
     pub rho: &'a [f64],
+    /// Per metre of depth, or the pair's circumference in RZ (bond area 2π r̄ ℓ).
+    pub ring: super::Ring,
 }
 
 /// What the corrector stage needs to form the secant traction: the step and the start positions.
@@ -227,9 +232,10 @@ impl Bonds {
                 continue;
             }
             let (i, j) = (b.i as usize, b.j as usize);
-            let share_i = (f.m[i] / f.rho[i]).sqrt() / self.carrying[i] as f64;
-            let share_j = (f.m[j] / f.rho[j]).sqrt() / self.carrying[j] as f64;
-            let force_on_i = dir * (-fraction * zone.sigma0_pa * 0.5 * (share_i + share_j));
+            let share_i = (f.mu[i] / f.rho[i]).sqrt() / self.carrying[i] as f64;
+            let share_j = (f.mu[j] / f.rho[j]).sqrt() / self.carrying[j] as f64;
+            let force_on_i =
+                dir * (-fraction * zone.sigma0_pa * 0.5 * (share_i + share_j)) * f.ring.length(&f.x[i], &f.x[j]);
             if !fixed[i] {
                 dv_dt[i] += force_on_i / f.m[i];
             }

@@ -54,11 +54,41 @@ pub fn touching(r: f64, dp_i: f64, dp_j: f64) -> bool {
     r <= TOUCHING * 0.5 * (dp_i + dp_j)
 }
 
-/// Current particle spacing of a pair, d_ij = (√(m_i/ρ_i) + √(m_j/ρ_j))/2 (m): the area per
-/// particle in 2D, so it follows compression.
+/// Current particle spacing of a pair, d_ij = (√(m_i/ρ_i) + √(m_j/ρ_j))/2 (m, areal masses in
+/// RZ; see `Simulation::spacing_of`): the area per particle in the lattice plane, so it follows
+/// compression.
 #[inline]
-pub fn contact_distance(m: &[f64], rho: &[f64], i: usize, j: usize) -> f64 {
-    0.5 * ((m[i] / rho[i]).sqrt() + (m[j] / rho[j]).sqrt())
+pub fn contact_distance(sim: &crate::sph::Simulation, i: usize, j: usize) -> f64 {
+    0.5 * (sim.spacing_of(i) + sim.spacing_of(j))
+}
+
+/// The length a pair force of the contact or the cohesive zone acts along: 1 (per metre of depth)
+/// in plane strain; in RZ the circumference 2π r̄_ij at the pair's mean radius, the same for both
+/// particles of the pair, so that the pair's forces on the two rings cancel and axial momentum is
+/// conserved pair by pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ring {
+    PerMetre,
+    Axisymmetric,
+}
+
+impl Ring {
+    /// The ring of a plan's geometry.
+    pub fn of(geometry: crate::sph::plan::Geometry) -> Self {
+        match geometry {
+            crate::sph::plan::Geometry::PlaneStrain => Ring::PerMetre,
+            crate::sph::plan::Geometry::Axisymmetric => Ring::Axisymmetric,
+        }
+    }
+
+    /// Length (m; 1 per metre of depth in plane strain) of the pair at `xi`, `xj`.
+    #[inline]
+    pub fn length(self, xi: &Vec2, xj: &Vec2) -> f64 {
+        match self {
+            Ring::PerMetre => 1.0,
+            Ring::Axisymmetric => std::f64::consts::PI * (xi.x + xj.x),
+        }
+    }
 }
 
 use crate::sph::body::Particles;
@@ -98,9 +128,13 @@ impl Constants {
 pub struct Fields<'a> {
     pub x: &'a [Vec2],
     pub v: &'a [Vec2],
+    /// Mass (per metre in plane strain, of the ring in RZ), kg/m or kg.
     pub m: &'a [f64],
+    /// Mass in the pair sums: `m` in plane strain, the areal mass μ in RZ (kg/m).
+    pub mu: &'a [f64],
     pub rho: &'a [f64],
     pub c: &'a [f64],
+    pub ring: Ring,
 }
 
 /// Outputs of the contact loop, per particle.
@@ -144,13 +178,13 @@ pub fn accumulate<V: PairViscosity>(
                 if r >= d_ij || r <= 0.0 {
                     continue;
                 }
-                force += r_ij * (k_ij * (d_ij - r) / r);
+                force += r_ij * (k_ij * (d_ij - r) / r) * f.ring.length(&f.x[i], &f.x[j]);
                 let v_ij = f.v[i] - f.v[j];
                 let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
                 if pi != 0.0 {
                     let g = kern.grad_w[n];
-                    acc -= g * (f.m[j] * pi);
-                    av += 0.5 * f.m[j] * pi * v_ij.dot(&g);
+                    acc -= g * (f.mu[j] * pi);
+                    av += 0.5 * f.mu[j] * pi * v_ij.dot(&g);
                 }
             }
             let a = acc + force / f.m[i];
@@ -162,9 +196,10 @@ pub fn accumulate<V: PairViscosity>(
         });
 }
 
-/// Energy stored in the penalty, Σ over pairs of ½ k_ij (d_ij − r)²⁺ (J per metre of depth), each
-/// pair once, in index order (bit-identical at any thread count).
-pub fn stored_energy(list: &PairList, x: &[Vec2], k: &Constants) -> f64 {
+/// Energy stored in the penalty, Σ over pairs of ½ k_ij (d_ij − r)²⁺ times the pair's ring length
+/// (J per metre of depth in plane strain, J in RZ), each pair once, in index order (bit-identical
+/// at any thread count).
+pub fn stored_energy(list: &PairList, x: &[Vec2], k: &Constants, ring: Ring) -> f64 {
     let mut sum = 0.0;
     for i in 0..list.particles() {
         for n in list.range(i) {
@@ -175,7 +210,7 @@ pub fn stored_energy(list: &PairList, x: &[Vec2], k: &Constants) -> f64 {
             let (d_ij, k_ij) = k.pair(i, j);
             let gap = d_ij - (x[i] - x[j]).norm();
             if gap > 0.0 {
-                sum += 0.5 * k_ij * gap * gap;
+                sum += 0.5 * k_ij * gap * gap * ring.length(&x[i], &x[j]);
             }
         }
     }

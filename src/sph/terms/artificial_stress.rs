@@ -35,6 +35,8 @@ pub const CLUMPED: f64 = 0.75;
 pub trait TensileCorrection: Sync {
     /// The artificial-stress term (R_i + R_j) F_ij for kernel value `w_ij` (the units of σ/ρ²).
     fn term(&self, i: usize, j: usize, w_ij: f64) -> Sym2;
+    /// The same with j taken at its mirror image across the axis (R_j mirrored).
+    fn term_mirrored(&self, i: usize, j: usize, w_ij: f64) -> Sym2;
 }
 
 /// No correction: the zero-sized instantiation.
@@ -43,6 +45,10 @@ pub struct Off;
 impl TensileCorrection for Off {
     #[inline(always)]
     fn term(&self, _: usize, _: usize, _: f64) -> Sym2 {
+        Sym2::ZERO
+    }
+    #[inline(always)]
+    fn term_mirrored(&self, _: usize, _: usize, _: f64) -> Sym2 {
         Sym2::ZERO
     }
 }
@@ -62,6 +68,14 @@ impl TensileCorrection for Monaghan<'_> {
             return Sym2::ZERO;
         }
         (self.r[i] + self.r[j]) * (ratio.powi(self.exponent) - 1.0)
+    }
+    #[inline(always)]
+    fn term_mirrored(&self, i: usize, j: usize, w_ij: f64) -> Sym2 {
+        let ratio = 2.0 * w_ij / (self.w_spacing[i] + self.w_spacing[j]);
+        if ratio <= 1.0 || (self.r[i] == Sym2::ZERO && self.r[j] == Sym2::ZERO) {
+            return Sym2::ZERO;
+        }
+        (self.r[i] + crate::sph::tensor::mirror_sym(self.r[j])) * (ratio.powi(self.exponent) - 1.0)
     }
 }
 

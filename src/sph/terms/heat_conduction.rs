@@ -6,8 +6,10 @@
 //! spacing, the range of the contact penalty): heat crosses where the bodies touch, not a gap of
 //! up to 2h, so a rebounded particle stops exchanging heat once it has lifted off. The harmonic mean of k keeps the
 //! flux continuous across a jump in conductivity. The pair sum is antisymmetric in (i, j) up to
-//! the prefactor, so Σ m_i c_p,i T_i is conserved. Active when the plan's `thermal.conduction` is
-//! on; otherwise no pass runs and no conductivity array exists.
+//! the prefactor, so Σ m_i c_p,i T_i is conserved. In an axisymmetric plan m_j is the areal mass
+//! times the ring ratio (`hoop::Rings`; the weighted sum then carries the (k/r) ∂T/∂r term and
+//! conserves Σ m c_p T), and the mirrored neighbours across the axis enter the sum (`image`). Active when the plan's `thermal.conduction` is on; otherwise no pass runs and no
+//! conductivity array exists.
 
 use crate::sph::neighbours::{PairKernel, PairList};
 use crate::sph::tensor::Vec2;
@@ -28,7 +30,8 @@ const ETA_SQ: f64 = 0.01;
 /// Add the conduction rate of every particle to `dtemp_dt` (K/s), over one pair list; with
 /// `touching` (the lattice spacing per particle), only pairs closer than their mean spacing.
 #[allow(clippy::too_many_arguments)]
-pub fn accumulate(
+pub fn accumulate<W: super::hoop::PairWeight>(
+    weight: &W,
     list: &PairList,
     kern: &PairKernel,
     x: &[Vec2],
@@ -38,6 +41,7 @@ pub fn accumulate(
     cond: &Conductivity,
     h: f64,
     touching: Option<&[f64]>,
+    image: impl Fn(Vec2) -> Vec2 + Sync,
     dtemp_dt: &mut [f64],
 ) {
     let eta2 = ETA_SQ * h * h;
@@ -45,7 +49,7 @@ pub fn accumulate(
         let mut sum = 0.0;
         for k in list.range(i) {
             let j = list.j[k] as usize;
-            let r_ij = x[i] - x[j];
+            let r_ij = x[i] - image(x[j]);
             if let Some(spacing) = touching
                 && !crate::sph::contact::touching(r_ij.norm(), spacing[i], spacing[j])
             {
@@ -53,7 +57,10 @@ pub fn accumulate(
             }
             let k_sum = cond.k[i] + cond.k[j];
             let k_ij = if k_sum > 0.0 { 4.0 * cond.k[i] * cond.k[j] / k_sum } else { 0.0 };
-            sum += m[j] / rho[j] * k_ij * (temperature[i] - temperature[j]) * r_ij.dot(&kern.grad_w[k])
+            sum += m[j] * weight.weight(i, j) / rho[j]
+                * k_ij
+                * (temperature[i] - temperature[j])
+                * r_ij.dot(&kern.grad_w[k])
                 / (r_ij.norm_squared() + eta2);
         }
         *d += sum / (rho[i] * cond.c_p[i]);

@@ -5,6 +5,7 @@ pub mod artificial_stress;
 pub mod artificial_viscosity;
 pub mod continuity;
 pub mod heat_conduction;
+pub mod hoop;
 pub mod momentum;
 pub mod stress_rate;
 pub mod velocity_gradient;

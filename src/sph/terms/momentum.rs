@@ -16,12 +16,17 @@
 //! The artificial-stress part is not physical work on the material, so it does not enter e: its
 //! share ½ Σ_j m_j v_ij·(R_i + R_j) F_ij ∇W goes to its own ledger (booked into e it drained
 //! 2.6 % of KE0 from e in Al at 700 m/s, 10 cells, and left e below the dissipation it holds).
-//! Same-body pairs only; bodies interact through `contact`. Always active.
+//! Same-body pairs only; bodies interact through `contact`. In an axisymmetric plan m_j is the
+//! areal mass μ_j times the ring ratio r̄_ij/r_i (`hoop::Rings`, which keeps the pair terms
+//! symmetric and the energy balance exact), the mirrored neighbours across the axis enter the
+//! same sums with j's velocity and stress mirrored (`tensor::mirror_*`), and the hoop stress is
+//! `hoop`'s. Always active.
 
 use super::artificial_stress::TensileCorrection;
 use super::artificial_viscosity::PairViscosity;
+use super::hoop::PairWeight;
 use crate::sph::neighbours::{PairKernel, PairList};
-use crate::sph::tensor::{Mat2, Vec2};
+use crate::sph::tensor::{Mat2, Vec2, mirror_mat, mirror_vec};
 use rayon::prelude::*;
 
 /// Read-only particle fields the pair loop needs.
@@ -49,13 +54,15 @@ pub struct Rates<'a> {
 }
 
 /// Accumulate the same-body momentum and energy rates of the particles `first..first + len`.
-pub fn compute<V: PairViscosity, T: TensileCorrection>(
+pub fn compute<V: PairViscosity, T: TensileCorrection, W: PairWeight>(
+    weight: &W,
     first: usize,
     list: &PairList,
     kern: &PairKernel,
     f: &Fields,
     visc: &V,
     tensile: &T,
+    mirror: Option<(&PairList, &PairKernel)>,
     out: Rates,
 ) {
     let pair_sums = |local: usize| {
@@ -65,16 +72,34 @@ pub fn compute<V: PairViscosity, T: TensileCorrection>(
         for k in list.range(i) {
             let j = list.j[k] as usize;
             let g = kern.grad_w[k];
-            stress += (s_i + f.corrected_stress[j]) * (g * (f.m[j] / f.rho[j]));
+            let m_j = f.m[j] * weight.weight(i, j);
+            stress += (s_i + f.corrected_stress[j]) * (g * (m_j / f.rho[j]));
             let r_ij = f.x[i] - f.x[j];
             let v_ij = f.v[i] - f.v[j];
             let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
             let tg = tensile.term(i, j, kern.w[k]).dot(&g);
-            acc += (tg - g * pi) * f.m[j];
-            let visc_power = 0.5 * f.m[j] * pi * v_ij.dot(&g);
+            acc += (tg - g * pi) * m_j;
+            let visc_power = 0.5 * m_j * pi * v_ij.dot(&g);
             power += visc_power;
             av += visc_power;
-            tp -= 0.5 * f.m[j] * v_ij.dot(&tg);
+            tp -= 0.5 * m_j * v_ij.dot(&tg);
+        }
+        if let Some((ml, mk)) = mirror {
+            for k in ml.range(i) {
+                let j = ml.j[k] as usize;
+                let g = mk.grad_w[k];
+                let m_j = f.m[j] * weight.weight(i, j);
+                stress += (s_i + mirror_mat(f.corrected_stress[j])) * (g * (m_j / f.rho[j]));
+                let r_ij = f.x[i] - mirror_vec(f.x[j]);
+                let v_ij = f.v[i] - mirror_vec(f.v[j]);
+                let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
+                let tg = tensile.term_mirrored(i, j, mk.w[k]).dot(&g);
+                acc += (tg - g * pi) * m_j;
+                let visc_power = 0.5 * m_j * pi * v_ij.dot(&g);
+                power += visc_power;
+                av += visc_power;
+                tp -= 0.5 * m_j * v_ij.dot(&tg);
+            }
         }
         (stress / f.rho[i] + acc, f.stress_power[i] + power, av, tp)
     };

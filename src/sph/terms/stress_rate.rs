@@ -5,18 +5,25 @@
 //! ```
 //! Plane strain has ε̇_zz = 0, so tr(ε̇) = ε̇_xx + ε̇_yy and ds_zz/dt = −2G tr(ε̇)/3, which equals
 //! −(ds_xx/dt + ds_yy/dt): storing the in-plane components and deriving s_zz = −(s_xx + s_yy) is
-//! exact. This is the elastic trial rate; plastic return happens after the update. Always active.
+//! exact. In an axisymmetric plan the third direction is the hoop one: tr(ε̇) gains ε̇_θθ = v_r/r
+//! (`hoop`), and s_θθ = −(s_rr + s_zz) stays exact for the same reason (the in-plane rotation terms
+//! cancel in the trace). This is the elastic trial rate; plastic return happens after the update.
+//! Always active.
 
 use crate::sph::tensor::{Mat2, Sym2};
 use rayon::prelude::*;
 
 /// Write ds/dt (Pa/s) for the particles of one body with shear modulus `g` (Pa).
-pub fn compute(g: f64, s: &[Sym2], l: &[Mat2], ds_dt: &mut [Sym2]) {
+/// `hoop`: ε̇_θθ per particle (1/s) in an axisymmetric plan.
+pub fn compute(g: f64, s: &[Sym2], l: &[Mat2], hoop: Option<&[f64]>, ds_dt: &mut [Sym2]) {
     ds_dt.par_iter_mut().enumerate().for_each(|(i, d)| {
         let l = &l[i];
         let (exx, eyy, exy) = (l[(0, 0)], l[(1, 1)], 0.5 * (l[(0, 1)] + l[(1, 0)]));
         let w = 0.5 * (l[(0, 1)] - l[(1, 0)]);
-        let third_tr = (exx + eyy) / 3.0;
+        let third_tr = match hoop {
+            None => (exx + eyy) / 3.0,
+            Some(h) => (exx + eyy + h[i]) / 3.0,
+        };
         let s = &s[i];
         *d = Sym2 {
             xx: 2.0 * g * (exx - third_tr) + 2.0 * w * s.xy,

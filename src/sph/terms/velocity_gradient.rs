@@ -14,10 +14,14 @@
 //! wherever λ(B) ≥ 0.25 (every particle of an undisturbed lattice, corners included: 0.3–0.5),
 //! and ‖B̃⁻¹‖ ≲ 4 elsewhere. The correction B_i⁻¹ is written out too, because the
 //! momentum equation uses the same corrected gradient ∇̃_i W_ij = B_i⁻ᵀ ∇_i W_ij (see `momentum`):
-//! one operator for density, stress, plastic work and energy. Always active.
+//! one operator for density, stress, plastic work and energy. In an axisymmetric plan the sums
+//! also run over the mirrored neighbours across the axis (`Neighbours::mirror`, j at (−x_j, y_j)
+//! with (−v_x, v_y)), which complete the support of particles near the axis, and V_j = μ_j/ρ_j
+//! with the areal mass μ; the hoop component v_r/r is `hoop`'s. Always active.
 
+use super::hoop::PairWeight;
 use crate::sph::neighbours::{PairKernel, PairList};
-use crate::sph::tensor::{Mat2, Vec2};
+use crate::sph::tensor::{Mat2, Vec2, mirror_vec};
 use rayon::prelude::*;
 
 /// Smallest eigenvalue λ_min of the symmetric part of B kept unregularised.
@@ -26,13 +30,15 @@ const MIN_EIGENVALUE: f64 = 0.25;
 /// Write the corrected velocity gradient of every particle into `l` (1/s) and its correction
 /// matrix B_i⁻¹ (identity where the correction is not applied) into `b_inv`.
 #[allow(clippy::too_many_arguments)]
-pub fn compute(
+pub fn compute<W: PairWeight>(
+    weight: &W,
     list: &PairList,
     kern: &PairKernel,
     x: &[Vec2],
     v: &[Vec2],
     m: &[f64],
     rho: &[f64],
+    mirror: Option<(&PairList, &PairKernel)>,
     l: &mut [Mat2],
     b_inv: &mut [Mat2],
 ) {
@@ -41,10 +47,19 @@ pub fn compute(
         let mut b = Mat2::zeros();
         for k in list.range(i) {
             let j = list.j[k] as usize;
-            let vol = m[j] / rho[j];
+            let vol = m[j] / rho[j] * weight.weight(i, j);
             let g = kern.grad_w[k];
             grad_v += ((v[j] - v[i]) * vol) * g.transpose();
             b += ((x[j] - x[i]) * vol) * g.transpose();
+        }
+        if let Some((ml, mk)) = mirror {
+            for k in ml.range(i) {
+                let j = ml.j[k] as usize;
+                let vol = m[j] / rho[j] * weight.weight(i, j);
+                let g = mk.grad_w[k];
+                grad_v += ((mirror_vec(v[j]) - v[i]) * vol) * g.transpose();
+                b += ((mirror_vec(x[j]) - x[i]) * vol) * g.transpose();
+            }
         }
         let (sxx, syy, sxy) = (b[(0, 0)], b[(1, 1)], 0.5 * (b[(0, 1)] + b[(1, 0)]));
         let smallest = 0.5 * (sxx + syy) - (0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy).sqrt();

@@ -1,0 +1,105 @@
+//! Axisymmetric (RZ) solids, x = r ≥ 0 the radius and y = z the axis, no swirl: the ring weights
+//! of the pair sums and the hoop terms.
+//!
+//! Every particle is a ring of mass m_i = 2π r_i μ_i (μ the areal mass, ρ times the meridional
+//! area). In the pair sums of every term (velocity gradient and its correction, momentum with
+//! viscosity and artificial stress, conduction) particle i weighs neighbour j by its meridional
+//! volume V_j = μ_j/ρ_j times the ring ratio r̄_ij/r_i, r̄_ij = (r_i + r_j)/2 (the
+//! "η = 2π r ρ" family: Petschek & Libersky 1993; García-Senz et al. 2009). Then m_i V_j r̄/r_i
+//! = 2π r̄ V_i V_j is symmetric in i and j, so every pair force acts on both rings over the same
+//! circumference: axial momentum is conserved and the Bonet–Lok pair of `momentum` keeps its
+//! exact energy balance Σ m v·a = −Σ m σ:L/ρ. The weighted sums approximate (1/r) ∇·(r σ) =
+//! ∇·σ + (σ_rr, σ_rz)/r, so what the pairs leave of the divergence in cylindrical coordinates is
+//! the hoop stress alone, and the per-particle terms are
+//! ```text
+//! ε̇_θθ     = v_r / r                    (continuity and the trace of the deviatoric rate)
+//! dρ/dt   += −ρ v_r / r
+//! dv_r/dt += −σ_θθ / (ρ r),  σ_θθ = s_θθ − p,  s_θθ = −(s_rr + s_zz)
+//! de/dt   += σ_θθ v_r / (ρ r)
+//! ```
+//! whose powers cancel exactly, so an RZ run's energy budget closes as a plane-strain one does.
+//! The weighted conduction sum likewise approximates (1/r) ∂(r k ∂T/∂r)/∂r and carries the
+//! (k/r) ∂T/∂r term itself. The correction B of `velocity_gradient` is built with the same
+//! weights, so L stays exact for linear velocity fields. Mirrored neighbours (`neighbours`)
+//! complete the support across the axis, with r_j = |x_j|. 1/r is regularised near the axis as
+//! r/(r² + (η h)²) with η = [`AXIS_GUARD`], a length of the kernel, not of the unit system: at the
+//! first lattice column (r = Δp/2 = 0.38 h) it differs from 1/r by 1.7 %. Active when the plan's
+//! geometry is axisymmetric (the `hoop` pass).
+
+use crate::sph::tensor::{Sym2, Vec2};
+use rayon::prelude::*;
+
+/// Regularisation length of 1/r near the axis, in units of h.
+pub const AXIS_GUARD: f64 = 0.05;
+
+/// Regularised 1/r (1/m) at radius `r` (m) with smoothing length `h` (m).
+#[inline]
+pub fn inv_r(r: f64, h: f64) -> f64 {
+    let eta = AXIS_GUARD * h;
+    r / (r * r + eta * eta)
+}
+
+/// Areal mass μ = m/(2π r) of every particle (kg/m): the ring's mass per unit length of its
+/// circumference, ρ times its meridional area, the counterpart of plane strain's mass per metre of
+/// depth. Written into `mu`.
+pub fn areal_mass(m: &[f64], x: &[Vec2], mu: &mut [f64]) {
+    mu.par_iter_mut().enumerate().for_each(|(i, mu)| *mu = m[i] / (2.0 * std::f64::consts::PI * x[i].x));
+}
+
+/// ε̇_θθ = v_r/r per particle (1/s, 1/r regularised), written into `rate`.
+pub fn strain_rate(x: &[Vec2], v: &[Vec2], h: f64, rate: &mut [f64]) {
+    rate.par_iter_mut().enumerate().for_each(|(i, d)| *d = v[i].x * inv_r(x[i].x, h));
+}
+
+/// How particle i weighs neighbour j in a pair sum, beside its volume: 1 in plane strain, the
+/// ring ratio r̄_ij/r_i in RZ (see the module header). `Flat` is zero-sized, so the plane-strain
+/// loops multiply by a constant 1 and keep their results bit for bit.
+pub trait PairWeight: Sync {
+    fn weight(&self, i: usize, j: usize) -> f64;
+}
+
+/// Plane strain: every pair weighs 1.
+pub struct Flat;
+
+impl PairWeight for Flat {
+    #[inline(always)]
+    fn weight(&self, _: usize, _: usize) -> f64 {
+        1.0
+    }
+}
+
+/// RZ: the ring ratio r̄_ij/r_i = (r_i + r_j)/(2 r_i) at positions `x` (r = x ≥ 0).
+pub struct Rings<'a> {
+    pub x: &'a [Vec2],
+}
+
+impl PairWeight for Rings<'_> {
+    #[inline(always)]
+    fn weight(&self, i: usize, j: usize) -> f64 {
+        0.5 * (self.x[i].x + self.x[j].x) / self.x[i].x
+    }
+}
+
+/// Add the hoop terms to the continuity, momentum and energy rates: dρ −= ρ ε̇_θθ,
+/// dv_r −= σ_θθ/(ρ r), de += σ_θθ ε̇_θθ/ρ (whose powers cancel).
+#[allow(clippy::too_many_arguments)]
+pub fn add(
+    x: &[Vec2],
+    rho: &[f64],
+    p: &[f64],
+    s: &[Sym2],
+    rate: &[f64],
+    h: f64,
+    drho_dt: &mut [f64],
+    dv_dt: &mut [Vec2],
+    de_dt: &mut [f64],
+) {
+    drho_dt.par_iter_mut().zip(dv_dt.par_iter_mut()).zip(de_dt.par_iter_mut()).enumerate().for_each(
+        |(i, ((drho, dv), de))| {
+            let sigma_tt = -(s[i].xx + s[i].yy) - p[i];
+            *drho -= rho[i] * rate[i];
+            dv.x -= sigma_tt * inv_r(x[i].x, h) / rho[i];
+            *de += sigma_tt * rate[i] / rho[i];
+        },
+    );
+}

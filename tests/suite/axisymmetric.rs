@@ -1,0 +1,250 @@
+//! Axisymmetric (RZ) solids: known cases of the formulation (`sph::terms::hoop`, the mirrored
+//! neighbours of `sph::neighbours`, ring forces of `sph::contact`).
+
+use super::common;
+use coldspray::scene::geometry;
+use coldspray::sph::Simulation;
+use coldspray::sph::plan::{self, BodyPlan, Geometry, Plan};
+use coldspray::sph::tensor::Vec2;
+use std::f64::consts::PI;
+
+/// One RZ body: the half r > 0 of a `2 nx` × `ny` rectangle of elastic Al (a cylinder on the
+/// axis), no artificial viscosity, stress, heat or contact.
+fn cylinder(nx: usize, ny: usize, dp: f64) -> Plan {
+    let m = common::material("al_pure", true);
+    let full = geometry::rectangle(Vec2::new(-(nx as f64) * dp, 0.0), 2 * nx, ny, dp, 0);
+    let keep: Vec<usize> = (0..full.positions.len()).filter(|&k| full.positions[k].x > 0.0).collect();
+    let lattice =
+        plan::Lattice { positions: keep.iter().map(|&k| full.positions[k]).collect(), fixed: vec![false; keep.len()] };
+    Plan {
+        geometry: Geometry::Axisymmetric,
+        name: "rz-cylinder".into(),
+        smoothing_length_m: 1.3 * dp,
+        bodies: vec![BodyPlan::new("particle", m, dp, lattice, Vec2::zeros(), 293.0)],
+        time: plan::TimeControl {
+            end_time_s: 1.0,
+            courant: 0.3,
+            acceleration_factor: 0.25,
+            max_steps: 1_000_000,
+            max_energy_drift: 0.05,
+        },
+        output: plan::OutputControl { snapshot_interval_s: 1.0, history_interval_s: 1.0 },
+        artificial_viscosity: None,
+        artificial_stress: None,
+        thermal: None,
+        contact: None,
+    }
+}
+
+/// A uniform linear velocity field v = (a r, b z) (radial expansion with axial compression) gives
+/// the exact density rate −ρ (a + b + ε̇_θθ) and deviatoric rates 2G (ε̇ − tr ε̇/3) at every
+/// particle, next to the axis and at the free surfaces included (the corrected gradient is exact
+/// for linear fields; the mirrored neighbours complete the support at the axis), with
+/// ε̇_θθ = v_r · r/(r² + (η h)²), which is a within 1.7 % at the first column (the regularisation of
+/// 1/r) and within 1e-3 from the third column on.
+#[test]
+fn uniform_linear_field_gives_exact_rates_including_the_hoop_strain() {
+    let dp = 1e-6;
+    let (a, b) = (1e3, -2e3);
+    let mut sim = Simulation::new(cylinder(6, 8, dp));
+    assert!(sim.neighbours.mirror.as_ref().is_some_and(|m| !m.is_empty()), "RZ runs have mirrored pairs");
+    for i in 0..sim.particles.len() {
+        let x = sim.particles.state.x[i];
+        sim.particles.state.v[i] = Vec2::new(a * x.x, b * x.y);
+    }
+    let g = sim.particles.bodies[0].material.shear_modulus();
+    let x = sim.particles.state.x.clone();
+    let rho = sim.particles.state.rho.clone();
+    let rates = sim.rates_now();
+    let mut worst = [0.0f64; 3];
+    for i in 0..x.len() {
+        // The hoop strain rate the particle sees, from its density rate: the in-plane part of the
+        // trace is exact (a + b), so the rest is ε̇_θθ.
+        let hoop_rate = -rates.drho_dt[i] / rho[i] - (a + b);
+        let tr = a + b + hoop_rate;
+        let (sxx, syy) = (2.0 * g * (a - tr / 3.0), 2.0 * g * (b - tr / 3.0));
+        let ds = rates.ds_dt[i];
+        let scale = 2.0 * g * a.abs();
+        assert!(
+            (ds.xx - sxx).abs() <= 1e-9 * scale && (ds.yy - syy).abs() <= 1e-9 * scale && ds.xy.abs() <= 1e-9 * scale,
+            "particle {i} at {:?}: ds/dt {ds:?} vs ({sxx}, {syy}, 0): the in-plane rates are not exact",
+            x[i]
+        );
+        let column = ((x[i].x / dp - 0.5).round() as usize).min(2);
+        worst[column] = worst[column].max((hoop_rate / a - 1.0).abs());
+    }
+    eprintln!("largest |ε̇_θθ/(v_r/r) − 1| in columns 0, 1, ≥ 2: {worst:?}");
+    // The regularisation r/(r² + (0.05 h)²) of 1/r: 1.66 % at r = Δp/2, 0.19 % at 3Δp/2.
+    assert!(worst[0] <= 0.017 && worst[1] <= 0.002 && worst[2] <= 1e-3, "{worst:?}");
+}
+
+/// A uniform pressure (ρ = 1.01 ρ0 everywhere, no deviatoric stress) accelerates nothing inside
+/// the body, to the first order of the ring weights: the weighted pair sum of a uniform stress is
+/// (σ_rr, σ_rz)/r and the hoop force −σ_θθ/(ρ r) takes it back. This test measures the residual
+/// next to the axis, where the ring ratio (r_i + r_j)/(2 r_i) is far from linear over the kernel
+/// support (mirrored neighbours have r_j = |x_j|): in units of p/(ρ h) it is +1.46 (outward) in
+/// the first column, −0.10 in the second and −0.032 in the third, independent of the spacing —
+/// a known defect of ring-weighted (η = 2π r ρ) SPH near the axis (García-Senz et al. 2009 correct
+/// the kernel there), left for a later change and bounded here so that it cannot grow unseen:
+/// below 5 % from the third column on, and below 2 in the first. Particles within 4h of the outer
+/// free surfaces are left out (2h for their own support, 2h for their neighbours', whose
+/// corrections B_j differ there).
+#[test]
+fn uniform_pressure_near_the_axis_is_balanced_from_the_third_column() {
+    let dp = 1e-6;
+    let (nx, ny) = (8, 14);
+    let mut sim = Simulation::new(cylinder(nx, ny, dp));
+    for r in sim.particles.state.rho.iter_mut() {
+        *r *= 1.01;
+    }
+    let x = sim.particles.state.x.clone();
+    let h = sim.kernel.h;
+    let (rho, top, outer) = (sim.particles.state.rho[0], ny as f64 * dp, nx as f64 * dp);
+    let rates = sim.rates_now().dv_dt.clone();
+    let p = sim.particles.p[0];
+    assert!(p > 1e8, "the compressed body is under pressure: {p} Pa");
+    let scale = p / (rho * h);
+    let mut worst = [0.0f64; 3];
+    for i in 0..x.len() {
+        if x[i].x < outer - 4.0 * h && x[i].y > 4.0 * h && x[i].y < top - 4.0 * h {
+            assert!(rates[i].y.abs() <= 1e-9 * scale, "particle {i} at {:?}: axial {:e}", x[i], rates[i].y);
+            let column = ((x[i].x / dp - 0.5).round() as usize).min(2);
+            worst[column] = worst[column].max(rates[i].x.abs() / scale);
+        }
+    }
+    eprintln!("radial residual over p/(ρh) in columns 0, 1, 2: {worst:?}");
+    assert!(worst[2] > 0.0, "the third column is inside the tested region");
+    assert!(worst[2] <= 0.05 && worst[1] <= 0.2 && worst[0] <= 2.0, "{worst:?}");
+}
+
+/// Ring masses: every particle of an RZ body is a ring of mass 2π r ρ0 Δp², so a bar's mass is
+/// exactly ρ π D² L / 4 (its lattice fills the cylinder), and a particle's is ρ π D³/6 up to the
+/// staircase of its lattice (cells whose centre lies inside the circle: +0.95 % at 20 cells,
+/// +5.5 % at 16, −0.07 % at 28, no sign and no order — the same staircase as plane strain's disc).
+#[test]
+fn ring_masses_give_the_volume_of_the_solid_of_revolution() {
+    let bar = common::plan(
+        "studies/cu-steel-700.toml",
+        &[
+            "geometry=\"axisymmetric\"",
+            "particle.shape=\"bar\"",
+            "particle.length_m=40e-6",
+            "resolution.particles_per_diameter=10",
+        ],
+    );
+    let sim = Simulation::new(bar.clone());
+    let rho0 = sim.particles.bodies[0].material.reference_density();
+    let (d, l) = (25e-6, 40e-6);
+    let mass: f64 = sim.particles.bodies[0].range.clone().map(|i| sim.particles.m[i]).sum();
+    let exact = rho0 * PI * d * d * l / 4.0;
+    assert!((mass / exact - 1.0).abs() < 1e-12, "bar mass {mass:e} vs {exact:e}");
+
+    let sphere = common::plan(
+        "studies/cu-steel-700.toml",
+        &["geometry=\"axisymmetric\"", "resolution.particles_per_diameter=20"],
+    );
+    assert_eq!(sphere.geometry, Geometry::Axisymmetric);
+    assert!(
+        sphere.bodies.iter().all(|b| b.lattice.positions.iter().all(|x| x.x > 0.0)),
+        "nothing on or across the axis"
+    );
+    let sim = Simulation::new(sphere);
+    let mass: f64 = sim.particles.bodies[0].range.clone().map(|i| sim.particles.m[i]).sum();
+    let exact = rho0 * PI * d.powi(3) / 6.0;
+    assert!(
+        (mass / exact - 1.0).abs() < 0.02,
+        "sphere mass {mass:e} vs {exact:e}: {:+.2} %",
+        100.0 * (mass / exact - 1.0)
+    );
+    assert!((sim.plan.diameter_m(0) - d).abs() < 1e-12 * d, "the RZ lattice resolves the full diameter");
+}
+
+/// Contact between rings conserves axial momentum to round-off: two single-ring bodies (so that
+/// nothing but the contact acts: no same-body pairs, no mirrored pairs within reach, no stress
+/// yet) overlap obliquely at different radii, r = 1.5 and 2.2 Δp; each pair force acts on both
+/// rings over the same circumference 2π r̄, so Σ m_i a_i,z = 0 (weighing each ring's force by its
+/// own radius would leave a net axial force of (r_i − r_j)/r̄ ≈ 40 % of the pair force).
+#[test]
+fn ring_contact_conserves_axial_momentum() {
+    let dp = 1e-6;
+    let m = common::material("al_pure", true);
+    let ring = |x: Vec2| plan::Lattice { positions: vec![x], fixed: vec![false] };
+    let plan = Plan {
+        geometry: Geometry::Axisymmetric,
+        name: "two-rings".into(),
+        smoothing_length_m: 1.3 * dp,
+        bodies: vec![
+            BodyPlan::new("particle", m.clone(), dp, ring(Vec2::new(1.5 * dp, 0.6 * dp)), Vec2::new(0.0, -50.0), 293.0),
+            BodyPlan::new("substrate", m, dp, ring(Vec2::new(2.2 * dp, 0.0)), Vec2::zeros(), 293.0),
+        ],
+        time: plan::TimeControl {
+            end_time_s: 1e-7,
+            courant: 0.3,
+            acceleration_factor: 0.25,
+            max_steps: 1_000_000,
+            max_energy_drift: 1.0,
+        },
+        output: plan::OutputControl { snapshot_interval_s: 1.0, history_interval_s: 1.0 },
+        artificial_viscosity: None,
+        artificial_stress: None,
+        thermal: None,
+        contact: Some(plan::Contact { viscosity: false, cohesive_zone: None }),
+    };
+    let mut sim = Simulation::new(plan);
+    assert!(sim.neighbours.mirror.as_ref().is_some_and(|m| m.is_empty()), "no image within reach");
+    assert!(sim.contact_stored_energy() > 0.0, "the rings overlap");
+    let m = sim.particles.m.clone();
+    let a = sim.rates_now().dv_dt.clone();
+    let force = m[0] * a[0].y;
+    assert!(force.abs() > 0.0, "the contact pushes");
+    let net = m[0] * a[0].y + m[1] * a[1].y;
+    assert!(net.abs() <= 1e-12 * force.abs(), "net axial force {net:e} against a pair force of {force:e}");
+}
+
+/// An RZ run is bit-identical at one and two threads.
+#[test]
+fn rz_results_are_identical_at_one_and_two_threads() {
+    let run = |threads: usize| {
+        let plan = common::plan(
+            "studies/cu-steel-700.toml",
+            &["geometry=\"axisymmetric\"", "resolution.particles_per_diameter=8", "time.end_time_s=25e-9"],
+        );
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = Simulation::new(plan);
+            sim.run(|_| {}).unwrap();
+            (sim.particles.state.x.clone(), sim.particles.state.v.clone(), sim.particles.state.e.clone(), sim.step)
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.3 > 10);
+    assert_eq!(a, b);
+}
+
+/// Case A as a sphere (RZ, 12 cells across, through the impact to 60 ns): the energy budget
+/// closes within 1 % of the initial kinetic energy (measured 3.7e-3: the ring-weighted pair
+/// terms and the hoop terms are conservative, what remains is the integrator's and the
+/// contact's) and every invariant holds. Measured beyond: at 12, 16 and 20 cells the run breaks
+/// the e ≥ −1e-3 e_K invariant at the jet rim at 93, 81 and 50 ns (see the issue notes): the
+/// RZ studies are not added until that is understood.
+#[test]
+fn case_a_as_a_sphere_closes_its_energy_budget_through_the_impact() {
+    let plan = common::plan(
+        "studies/cu-steel-700.toml",
+        &["geometry=\"axisymmetric\"", "resolution.particles_per_diameter=12", "time.end_time_s=60e-9"],
+    );
+    let mut sim = Simulation::new(plan);
+    let e0 = coldspray::sph::diagnostics::energy(&sim);
+    sim.run(|_| {}).unwrap();
+    let e1 = coldspray::sph::diagnostics::energy(&sim);
+    let error = (e1.total_j_per_m - e0.total_j_per_m).abs() / e0.kinetic_j_per_m;
+    eprintln!(
+        "RZ Case A to 60 ns: energy error {error:.3e} of KE0, KE {:.3} KE0, {} steps",
+        e1.kinetic_j_per_m / e0.kinetic_j_per_m,
+        sim.step
+    );
+    assert!(e1.kinetic_j_per_m < 0.1 * e0.kinetic_j_per_m, "the particle has hit and stopped");
+    assert!(error < 1e-2, "energy error {error:e} of KE0");
+    let o = coldspray::study::observables::impact(&sim);
+    assert!(o.flattening_ratio > 1.2 && o.height_ratio < 0.8, "{o:?}");
+}
