@@ -409,8 +409,9 @@ impl Simulation {
         self.check_energy(&energy)
     }
 
-    /// Power drawn from e by the Grüneisen pressure at the corrector stage, Σ m Γ0 ρ0 e tr L / ρ
-    /// (W/m), with the stage's density and energy.
+    /// Power drawn from e by the Grüneisen pressure at the corrector stage, Σ m Γ0 ρ0 e tr ε̇ / ρ
+    /// (W/m; W in RZ, where tr ε̇ includes the hoop strain rate), with the stage's density and
+    /// energy.
     fn thermal_pressure_power(&self) -> f64 {
         let p = &self.particles;
         let mut sum = 0.0;
@@ -418,7 +419,7 @@ impl Simulation {
             let super::material::Eos::MieGruneisen(mg) = &b.material.eos;
             let g = mg.gamma0 * mg.rho0;
             for i in b.range.clone() {
-                sum += p.m[i] * g * p.state.e[i] * self.ws.l[i].trace() / p.state.rho[i];
+                sum += p.m[i] * g * p.state.e[i] * self.ws.volume_rate(i) / p.state.rho[i];
             }
         }
         sum
@@ -687,12 +688,12 @@ impl Simulation {
             (state.temperature.as_mut(), saved.temperature.as_ref(), self.thermal.as_ref())
         {
             let heat = &rates.av_heating;
-            let l = &self.ws.l;
+            let ws = &self.ws;
             let conducted = rates.dtemp_dt.as_deref();
             t.par_iter_mut().enumerate().for_each(|(i, t)| {
                 // Thermoelastic coupling of the heat above T_ref: the Grüneisen pressure of that
                 // heat does work on expansion (and e loses it through σ:L), so T follows.
-                let thermoelastic = -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * l[i].trace();
+                let thermoelastic = -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * ws.volume_rate(i);
                 let cond = conducted.map_or(0.0, |d| d[i]);
                 *t = t0[i] + dt * (cond + heat[i] / k.c_p[i] + thermoelastic);
             });

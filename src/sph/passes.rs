@@ -105,6 +105,16 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Volumetric strain rate tr ε̇ of particle i (1/s): tr L, plus the hoop strain rate v_r/r in
+    /// an axisymmetric plan.
+    #[inline]
+    pub fn volume_rate(&self, i: usize) -> f64 {
+        match &self.hoop_rate {
+            None => self.l[i].trace(),
+            Some(h) => self.l[i].trace() + h[i],
+        }
+    }
+
     pub fn new(plan: &Plan, particles: &Particles) -> Self {
         let n = particles.len();
         let conductivity = plan.thermal.filter(|t| t.conduction).map(|_| {

@@ -50,12 +50,13 @@ fn recovers_johnson_cook_a_and_resumes_from_cache() {
     let again = calibrate::run(problem(&text.replace("max_iterations = 25", "max_iterations = 20"), &cache)).unwrap();
     assert_eq!(again.best, fit.best);
     assert_eq!(again.stats.runs, 0, "a resumed run must find every point in the cache: {:?}", again.stats);
-    // Replayed from the cache, it still reports what its simulations cost when they ran.
+    // Replayed from the cache, it still reports what its simulations cost when they ran: the same
+    // distinct simulations, and the same sum of their recorded wall times up to the order of the
+    // additions (1e-12 relative; 70.917169714 against 70.91716971400001 s was seen).
     assert!(fit.stats.simulations > 0 && fit.stats.simulation_wall_s > 0.0, "{:?}", fit.stats);
-    assert_eq!(
-        (again.stats.simulations, again.stats.simulation_wall_s),
-        (fit.stats.simulations, fit.stats.simulation_wall_s)
-    );
+    assert_eq!(again.stats.simulations, fit.stats.simulations);
+    let (a, b) = (again.stats.simulation_wall_s, fit.stats.simulation_wall_s);
+    assert!((a - b).abs() <= 1e-12 * b, "replayed cost {a} s against {b} s");
     let _ = std::fs::remove_dir_all(&cache);
 }
 

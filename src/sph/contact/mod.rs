@@ -81,6 +81,16 @@ impl Ring {
         }
     }
 
+    /// The ring ratio r̄/r_i with which particle i weighs j in a pair sum (1 in plane strain; see
+    /// `terms::hoop`).
+    #[inline]
+    pub fn ratio(self, xi: &Vec2, xj: &Vec2) -> f64 {
+        match self {
+            Ring::PerMetre => 1.0,
+            Ring::Axisymmetric => 0.5 * (xi.x + xj.x) / xi.x,
+        }
+    }
+
     /// Length (m; 1 per metre of depth in plane strain) of the pair at `xi`, `xj`.
     #[inline]
     pub fn length(self, xi: &Vec2, xj: &Vec2) -> f64 {
@@ -183,8 +193,9 @@ pub fn accumulate<V: PairViscosity>(
                 let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
                 if pi != 0.0 {
                     let g = kern.grad_w[n];
-                    acc -= g * (f.mu[j] * pi);
-                    av += 0.5 * f.mu[j] * pi * v_ij.dot(&g);
+                    let m_j = f.mu[j] * f.ring.ratio(&f.x[i], &f.x[j]);
+                    acc -= g * (m_j * pi);
+                    av += 0.5 * m_j * pi * v_ij.dot(&g);
                 }
             }
             let a = acc + force / f.m[i];

@@ -26,7 +26,7 @@ use super::artificial_stress::TensileCorrection;
 use super::artificial_viscosity::PairViscosity;
 use super::hoop::PairWeight;
 use crate::sph::neighbours::{PairKernel, PairList};
-use crate::sph::tensor::{Mat2, Vec2, mirror_mat, mirror_vec};
+use crate::sph::tensor::{Mat2, Sym2, Vec2, mirror_mat, mirror_vec};
 use rayon::prelude::*;
 
 /// Read-only particle fields the pair loop needs.
@@ -69,36 +69,30 @@ pub fn compute<V: PairViscosity, T: TensileCorrection, W: PairWeight>(
         let i = first + local;
         let (mut stress, mut acc, mut power, mut av, mut tp) = (Vec2::zeros(), Vec2::zeros(), 0.0, 0.0, 0.0);
         let s_i = f.corrected_stress[i];
-        for k in list.range(i) {
-            let j = list.j[k] as usize;
-            let g = kern.grad_w[k];
+        // One pair (i, j) with j's position, velocity and corrected stress as i sees them (its
+        // mirror image for the mirrored pairs) and the artificial-stress term of the pair.
+        let mut pair = |j: usize, g: Vec2, x_j: Vec2, v_j: Vec2, cs_j: Mat2, tensile_term: Sym2| {
             let m_j = f.m[j] * weight.weight(i, j);
-            stress += (s_i + f.corrected_stress[j]) * (g * (m_j / f.rho[j]));
-            let r_ij = f.x[i] - f.x[j];
-            let v_ij = f.v[i] - f.v[j];
+            stress += (s_i + cs_j) * (g * (m_j / f.rho[j]));
+            let r_ij = f.x[i] - x_j;
+            let v_ij = f.v[i] - v_j;
             let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
-            let tg = tensile.term(i, j, kern.w[k]).dot(&g);
+            let tg = tensile_term.dot(&g);
             acc += (tg - g * pi) * m_j;
             let visc_power = 0.5 * m_j * pi * v_ij.dot(&g);
             power += visc_power;
             av += visc_power;
             tp -= 0.5 * m_j * v_ij.dot(&tg);
+        };
+        for k in list.range(i) {
+            let j = list.j[k] as usize;
+            pair(j, kern.grad_w[k], f.x[j], f.v[j], f.corrected_stress[j], tensile.term(i, j, kern.w[k]));
         }
         if let Some((ml, mk)) = mirror {
             for k in ml.range(i) {
                 let j = ml.j[k] as usize;
-                let g = mk.grad_w[k];
-                let m_j = f.m[j] * weight.weight(i, j);
-                stress += (s_i + mirror_mat(f.corrected_stress[j])) * (g * (m_j / f.rho[j]));
-                let r_ij = f.x[i] - mirror_vec(f.x[j]);
-                let v_ij = f.v[i] - mirror_vec(f.v[j]);
-                let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
-                let tg = tensile.term_mirrored(i, j, mk.w[k]).dot(&g);
-                acc += (tg - g * pi) * m_j;
-                let visc_power = 0.5 * m_j * pi * v_ij.dot(&g);
-                power += visc_power;
-                av += visc_power;
-                tp -= 0.5 * m_j * v_ij.dot(&tg);
+                let (x_j, v_j, cs_j) = (mirror_vec(f.x[j]), mirror_vec(f.v[j]), mirror_mat(f.corrected_stress[j]));
+                pair(j, mk.grad_w[k], x_j, v_j, cs_j, tensile.term_mirrored(i, j, mk.w[k]));
             }
         }
         (stress / f.rho[i] + acc, f.stress_power[i] + power, av, tp)
