@@ -221,30 +221,24 @@ fn rz_results_are_identical_at_one_and_two_threads() {
     assert_eq!(a, b);
 }
 
-/// Case A as a sphere (RZ, 12 cells across, through the impact to 60 ns): the energy budget
-/// closes within 1 % of the initial kinetic energy (measured 3.7e-3: the ring-weighted pair
-/// terms and the hoop terms are conservative, what remains is the integrator's and the
-/// contact's) and every invariant holds. Measured beyond: at 12, 16 and 20 cells the run breaks
-/// the e ≥ −1e-3 e_K invariant at the jet rim at 93, 81 and 50 ns (see the issue notes): the
-/// RZ studies are not added until that is understood.
+/// Case A as a sphere (`studies/cu-steel-700-rz.toml`, its default 20 cells, 0–250 ns): every
+/// invariant holds (the run would stop otherwise), the energy budget closes within 1 % of the
+/// initial kinetic energy (measured 1.8e-3; 2.6e-3 and 2.4e-3 at 12 and 16 cells: the ring-weighted
+/// pair terms, hoop terms and ring contact are conservative, what remains is the integrator's),
+/// and the particle has flattened and come to rest against the substrate or left it slowly.
 #[test]
-fn case_a_as_a_sphere_closes_its_energy_budget_through_the_impact() {
-    let plan = common::plan(
-        "studies/cu-steel-700.toml",
-        &["geometry=\"axisymmetric\"", "resolution.particles_per_diameter=12", "time.end_time_s=60e-9"],
-    );
+fn case_a_as_a_sphere_keeps_its_invariants_and_closes_its_energy_budget() {
+    let plan = common::plan("studies/cu-steel-700-rz.toml", &[]);
+    assert_eq!(plan.geometry, Geometry::Axisymmetric);
     let mut sim = Simulation::new(plan);
     let e0 = coldspray::sph::diagnostics::energy(&sim);
     sim.run(|_| {}).unwrap();
     let e1 = coldspray::sph::diagnostics::energy(&sim);
     let error = (e1.total_j_per_m - e0.total_j_per_m).abs() / e0.kinetic_j_per_m;
-    eprintln!(
-        "RZ Case A to 60 ns: energy error {error:.3e} of KE0, KE {:.3} KE0, {} steps",
-        e1.kinetic_j_per_m / e0.kinetic_j_per_m,
-        sim.step
-    );
-    assert!(e1.kinetic_j_per_m < 0.1 * e0.kinetic_j_per_m, "the particle has hit and stopped");
+    let inv = sim.invariants;
+    eprintln!("RZ Case A: energy error {error:.3e} of KE0, KE {:.4} KE0, {} steps, {inv:?}", e1.kinetic_j_per_m / e0.kinetic_j_per_m, sim.step);
     assert!(error < 1e-2, "energy error {error:e} of KE0");
+    assert!(e1.kinetic_j_per_m < 0.02 * e0.kinetic_j_per_m, "the particle has stopped");
     let o = coldspray::study::observables::impact(&sim);
-    assert!(o.flattening_ratio > 1.2 && o.height_ratio < 0.8, "{o:?}");
+    assert!(o.flattening_ratio > 1.3 && o.height_ratio < 0.7 && o.crater_depth_m > 0.0, "{o:?}");
 }
