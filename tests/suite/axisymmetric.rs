@@ -236,7 +236,11 @@ fn case_a_as_a_sphere_keeps_its_invariants_and_closes_its_energy_budget() {
     let e1 = coldspray::sph::diagnostics::energy(&sim);
     let error = (e1.total_j_per_m - e0.total_j_per_m).abs() / e0.kinetic_j_per_m;
     let inv = sim.invariants;
-    eprintln!("RZ Case A: energy error {error:.3e} of KE0, KE {:.4} KE0, {} steps, {inv:?}", e1.kinetic_j_per_m / e0.kinetic_j_per_m, sim.step);
+    eprintln!(
+        "RZ Case A: energy error {error:.3e} of KE0, KE {:.4} KE0, {} steps, {inv:?}",
+        e1.kinetic_j_per_m / e0.kinetic_j_per_m,
+        sim.step
+    );
     assert!(error < 1e-2, "energy error {error:e} of KE0");
     assert!(e1.kinetic_j_per_m < 0.02 * e0.kinetic_j_per_m, "the particle has stopped");
     let o = coldspray::study::observables::impact(&sim);

@@ -23,8 +23,16 @@
 //! weights, so L stays exact for linear velocity fields. Mirrored neighbours (`neighbours`)
 //! complete the support across the axis, with r_j = |x_j|. 1/r is regularised near the axis as
 //! r/(r² + (η h)²) with η = [`AXIS_GUARD`], a length of the kernel, not of the unit system: at the
-//! first lattice column (r = Δp/2 = 0.38 h) it differs from 1/r by 1.7 %. Active when the plan's
-//! geometry is axisymmetric (the `hoop` pass).
+//! first lattice column (r = Δp/2 = 0.38 h) it differs from 1/r by 1.7 %. Contact viscosity
+//! (`contact`) weighs its pairs the same way, and the thermoelastic temperature term uses
+//! tr ε̇ with ε̇_θθ (`integrate`): left unweighted, they made Case A as a sphere lose e at the jet
+//! rim until the run stopped (50–93 ns); weighted, it keeps every invariant to 250 ns with the
+//! energy closing to 1.8e-3 of KE0 at 20 cells. Known defect: next to the axis a uniform pressure
+//! is not in equilibrium (outward 1.46 p/(ρh) in the first column, 0.10 and 0.03 in the next two;
+//! `tests/suite/axisymmetric.rs`), where the ring ratio is far from linear over the support
+//! (García-Senz et al. 2009 correct the kernel there). Spheral's area-weighted form (areal mass
+//! alone) balances it exactly but drifted 5.6 % of KE0 in Case A. Active when the plan's geometry
+//! is axisymmetric (the `hoop` pass).
 
 use crate::sph::tensor::{Sym2, Vec2};
 use rayon::prelude::*;
