@@ -140,11 +140,6 @@ impl Study {
         Ok(plan)
     }
 
-    /// Impact speed of the study as written (m/s).
-    pub fn speed_m_per_s(&self) -> f64 {
-        -self.plan.bodies[PARTICLE].velocity_m_per_s[1]
-    }
-
     /// Lattice cells across the particle.
     pub fn particles_per_diameter(&self) -> u32 {
         self.scene.resolution.particles_per_diameter
@@ -158,15 +153,5 @@ impl Study {
     /// Bounds of the value at dotted `key` if this study can take it (see `params::settable`).
     pub fn settable(&self, key: &str) -> Result<(f64, f64), String> {
         params::settable(&self.scene, key)
-    }
-
-    /// Read access to a scene value by its dotted path (`None` when its section is absent).
-    pub fn value(&self, key: &str) -> Option<f64> {
-        params::PARAMS.iter().find(|p| p.path == key).and_then(|p| (p.get)(&self.scene))
-    }
-
-    /// The names of the particle's and the substrate's materials.
-    pub fn materials(&self) -> (&str, &str) {
-        (&self.scene.particle.material, &self.scene.substrate.material)
     }
 }

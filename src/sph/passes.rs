@@ -381,7 +381,8 @@ pub fn evaluate(
 }
 
 /// The momentum and energy pair loop of one body with its optional pair terms (one
-/// instantiation per combination of viscosity, artificial stress and pair weight).
+/// instantiation per combination of viscosity, artificial stress and pair weight): this picks the
+/// viscosity, [`with_tensile`] the artificial stress.
 #[allow(clippy::too_many_arguments)]
 fn body_momentum<W: hoop::PairWeight>(
     weight: &W,
@@ -395,43 +396,38 @@ fn body_momentum<W: hoop::PairWeight>(
     mirror: Option<(&super::neighbours::PairList, &PairKernel)>,
     out: momentum::Rates,
 ) {
-    match (av, tensile) {
-        (Some(av), Some(t)) => momentum::compute(
+    match av {
+        Some(av) => with_tensile(
             weight,
             first,
             same,
             kern,
             fields,
             &artificial_viscosity::Monaghan::new(&av, h),
-            &t,
+            tensile,
             mirror,
             out,
         ),
-        (Some(av), None) => momentum::compute(
-            weight,
-            first,
-            same,
-            kern,
-            fields,
-            &artificial_viscosity::Monaghan::new(&av, h),
-            &artificial_stress::Off,
-            mirror,
-            out,
-        ),
-        (None, Some(t)) => {
-            momentum::compute(weight, first, same, kern, fields, &artificial_viscosity::Off, &t, mirror, out)
-        }
-        (None, None) => momentum::compute(
-            weight,
-            first,
-            same,
-            kern,
-            fields,
-            &artificial_viscosity::Off,
-            &artificial_stress::Off,
-            mirror,
-            out,
-        ),
+        None => with_tensile(weight, first, same, kern, fields, &artificial_viscosity::Off, tensile, mirror, out),
+    }
+}
+
+/// [`body_momentum`] with the viscosity chosen: the artificial stress on or off.
+#[allow(clippy::too_many_arguments)]
+fn with_tensile<W: hoop::PairWeight, V: artificial_viscosity::PairViscosity>(
+    weight: &W,
+    first: usize,
+    same: &super::neighbours::PairList,
+    kern: &PairKernel,
+    fields: &momentum::Fields,
+    visc: &V,
+    tensile: Option<artificial_stress::Monaghan>,
+    mirror: Option<(&super::neighbours::PairList, &PairKernel)>,
+    out: momentum::Rates,
+) {
+    match tensile {
+        Some(t) => momentum::compute(weight, first, same, kern, fields, visc, &t, mirror, out),
+        None => momentum::compute(weight, first, same, kern, fields, visc, &artificial_stress::Off, mirror, out),
     }
 }
 
