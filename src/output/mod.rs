@@ -48,6 +48,9 @@ pub struct Summary {
     pub max_plastic_strain: f64,
     pub min_pair_distance_over_spacing: f64,
     pub impact: Impact,
+    /// A bar-shaped particle's length, impact face and plastic strain at the end of the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bar: Option<observables::Bar>,
     /// Bond events of the cohesive zone, when present.
     pub bonds: Option<crate::sph::contact::cohesive_zone::BondCounts>,
     pub counters: Counters,
@@ -79,6 +82,7 @@ pub fn summary(sim: &Simulation, initial: &Energy, wall_time_s: f64, error: Opti
         max_plastic_strain: diagnostics::max_plastic_strain(sim),
         min_pair_distance_over_spacing: diagnostics::min_pair_distance_over_spacing(sim),
         impact: observables::impact(sim),
+        bar: observables::bar(sim),
         bonds: sim.bonds.as_ref().map(|b| b.counts),
         counters: sim.counters.clone(),
         passes: sim.plan.passes(),

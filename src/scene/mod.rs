@@ -95,13 +95,24 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         field: field.to_string(),
         message,
     };
+    let substrate_scene = match (&scene.substrate, &scene.wall) {
+        (Some(b), None) => Some(b),
+        (None, Some(_)) => None,
+        (Some(_), Some(_)) => {
+            return Err(invalid("wall", "a scene has a [substrate] or a [wall], not both".into()));
+        }
+        (None, None) => {
+            return Err(invalid("substrate", "missing: give a [substrate] (a body) or a [wall] (rigid)".into()));
+        }
+    };
     for name in scene.materials.keys() {
-        if *name != scene.particle.material && *name != scene.substrate.material {
+        if !scene.uses_material(name) {
             return Err(invalid(
                 &format!("materials.{name}"),
                 format!(
-                    "no body uses material '{name}' (the particle uses '{}', the substrate '{}')",
-                    scene.particle.material, scene.substrate.material
+                    "no body uses material '{name}' (the particle uses '{}'{})",
+                    scene.particle.material,
+                    substrate_scene.map_or(String::new(), |b| format!(", the substrate '{}'", b.material))
                 ),
             ));
         }
@@ -113,13 +124,16 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         path,
         "particle.material",
     )?;
-    let substrate_mat = materials::resolve(
-        data_dir,
-        &scene.substrate.material,
-        scene.materials.get(&scene.substrate.material),
-        path,
-        "substrate.material",
-    )?;
+    let substrate_mat = match substrate_scene {
+        Some(b) => Some(materials::resolve(
+            data_dir,
+            &b.material,
+            scene.materials.get(&b.material),
+            path,
+            "substrate.material",
+        )?),
+        None => None,
+    };
     let initial_t = |field: &str, given: Option<f64>, m: &crate::sph::material::Material| -> Result<f64, SceneError> {
         let t = given.unwrap_or(match &m.strength {
             crate::sph::material::Strength::JohnsonCook(jc) => jc.reference_temperature_k,
@@ -136,8 +150,12 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         }
         Ok(t)
     };
+    let materials_in_use: Vec<(&str, &crate::sph::material::Material)> =
+        std::iter::once(("particle.material", &particle_mat))
+            .chain(substrate_mat.as_ref().map(|m| ("substrate.material", m)))
+            .collect();
     if scene.thermal.as_ref().is_some_and(|t| t.conduction) {
-        for (field, m) in [("particle.material", &particle_mat), ("substrate.material", &substrate_mat)] {
+        for &(field, m) in &materials_in_use {
             if m.thermal.conductivity_w_per_m_k.is_none() {
                 return Err(invalid(
                     field,
@@ -147,9 +165,11 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         }
     }
     let t_particle = initial_t("particle.initial_temperature_k", scene.particle.initial_temperature_k, &particle_mat)?;
-    let t_substrate =
-        initial_t("substrate.initial_temperature_k", scene.substrate.initial_temperature_k, &substrate_mat)?;
-    for m in [&particle_mat, &substrate_mat] {
+    let t_substrate = match (substrate_scene, &substrate_mat) {
+        (Some(b), Some(m)) => Some(initial_t("substrate.initial_temperature_k", b.initial_temperature_k, m)?),
+        _ => None,
+    };
+    for &(_, m) in &materials_in_use {
         if let crate::sph::material::Strength::JohnsonCook(jc) = &m.strength
             && jc.reference_temperature_k >= jc.melting_temperature_k
         {
@@ -164,8 +184,9 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
     let ppd = scene.resolution.particles_per_diameter as usize;
     let dp = d / ppd as f64;
     let h = scene.resolution.smoothing_length_over_spacing * dp;
-    let nx = (scene.substrate.width_diameters * ppd as f64).round() as usize;
-    let ny = (scene.substrate.height_diameters * ppd as f64).round() as usize;
+    let (nx, ny) = substrate_scene.map_or((0, 0), |b| {
+        ((b.width_diameters * ppd as f64).round() as usize, (b.height_diameters * ppd as f64).round() as usize)
+    });
     let particle_rows = scene.particle.length_m.map_or(ppd, |l| (l / dp).round() as usize);
     let estimated = nx * ny + ppd * particle_rows;
     if estimated > MAX_PARTICLES {
@@ -176,7 +197,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             ),
         ));
     }
-    if nx == 0 || ny == 0 {
+    if substrate_scene.is_some() && (nx == 0 || ny == 0) {
         return Err(invalid(
             "substrate.height_diameters",
             format!(
@@ -184,7 +205,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             ),
         ));
     }
-    let fixed_rows = scene.substrate.fixed_layers as usize;
+    let fixed_rows = substrate_scene.map_or(0, |b| b.fixed_layers as usize);
     if fixed_rows > ny {
         return Err(invalid(
             "substrate.fixed_layers",
@@ -211,8 +232,9 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             fixed: l.fixed.iter().zip(&keep).filter(|(_, k)| **k).map(|(f, _)| *f).collect(),
         }
     };
-    let substrate =
-        half(geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, -(ny as f64) * dp), nx, ny, dp, fixed_rows));
+    let substrate = substrate_scene.map(|_| {
+        half(geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, -(ny as f64) * dp), nx, ny, dp, fixed_rows))
+    });
     let gap = scene.particle.gap_spacings * dp;
     let particle = half(match (scene.particle.shape, scene.particle.length_m) {
         (raw::ParticleShape::Disc, None) => geometry::disc(Vec2::new(0.0, 0.5 * d + gap), d, ppd),
@@ -241,21 +263,30 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         beta: a.beta,
         eta_sq: 0.01,
     });
+    let mut particle_body = BodyPlan::new(
+        "particle",
+        particle_mat,
+        dp,
+        particle,
+        Vec2::new(0.0, -scene.particle.velocity_m_per_s),
+        t_particle,
+    );
+    if scene.particle.shape == raw::ParticleShape::Bar {
+        particle_body.bar_length_m = Some(particle_body.lattice_extent_y() + dp);
+    }
+    let mut bodies = vec![particle_body];
+    if let (Some(lattice), Some(m), Some(t)) = (substrate, substrate_mat, t_substrate) {
+        bodies.push(BodyPlan::new("substrate", m, dp, lattice, Vec2::zeros(), t));
+    }
+    let two_bodies = bodies.len() > 1;
+    if !two_bodies && scene.contact.cohesive_zone.is_some() {
+        return Err(invalid("contact.cohesive_zone", "bonds form between bodies: a [wall] scene has none".into()));
+    }
     Ok(Plan {
         name: scene.name.clone(),
         geometry: scene.geometry,
         smoothing_length_m: h,
-        bodies: vec![
-            BodyPlan::new(
-                "particle",
-                particle_mat,
-                dp,
-                particle,
-                Vec2::new(0.0, -scene.particle.velocity_m_per_s),
-                t_particle,
-            ),
-            BodyPlan::new("substrate", substrate_mat, dp, substrate, Vec2::zeros(), t_substrate),
-        ],
+        bodies,
         time: plan::TimeControl {
             end_time_s: scene.time.end_time_s,
             courant: scene.time.courant,
@@ -276,7 +307,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             .thermal
             .as_ref()
             .map(|t| plan::Thermal { taylor_quinney: t.taylor_quinney, conduction: t.conduction }),
-        contact: Some(plan::Contact {
+        contact: two_bodies.then(|| plan::Contact {
             viscosity: scene.contact.viscosity && av.is_some(),
             cohesive_zone: scene.contact.cohesive_zone.as_ref().map(|c| plan::CohesiveZone {
                 sigma0_pa: c.sigma0_pa,
@@ -284,6 +315,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                 shear_ratio: c.shear_ratio,
             }),
         }),
+        wall: scene.wall.as_ref().map(|_| plan::RigidWall { surface_y_m: 0.0 }),
     })
 }
 

@@ -92,11 +92,8 @@ pub static PARAMS: &[Param] = &[
         min: 1.0,
         max: 100.0,
         description: "substrate width",
-        get: |s| Some(s.substrate.width_diameters),
-        set: |s, v| {
-            s.substrate.width_diameters = v;
-            true
-        },
+        get: |s| s.substrate.as_ref().map(|b| b.width_diameters),
+        set: |s, v| s.substrate.as_mut().map(|b| b.width_diameters = v).is_some(),
     },
     Param {
         path: "substrate.height_diameters",
@@ -104,11 +101,8 @@ pub static PARAMS: &[Param] = &[
         min: 0.01,
         max: 100.0,
         description: "substrate height",
-        get: |s| Some(s.substrate.height_diameters),
-        set: |s, v| {
-            s.substrate.height_diameters = v;
-            true
-        },
+        get: |s| s.substrate.as_ref().map(|b| b.height_diameters),
+        set: |s, v| s.substrate.as_mut().map(|b| b.height_diameters = v).is_some(),
     },
     Param {
         path: "substrate.fixed_layers",
@@ -116,11 +110,8 @@ pub static PARAMS: &[Param] = &[
         min: 0.0,
         max: 20.0,
         description: "rows of fixed particles at the substrate bottom",
-        get: |s| Some(s.substrate.fixed_layers as f64),
-        set: |s, v| {
-            s.substrate.fixed_layers = v as u32;
-            true
-        },
+        get: |s| s.substrate.as_ref().map(|b| b.fixed_layers as f64),
+        set: |s, v| s.substrate.as_mut().map(|b| b.fixed_layers = v as u32).is_some(),
     },
     Param {
         path: "substrate.initial_temperature_k",
@@ -128,11 +119,8 @@ pub static PARAMS: &[Param] = &[
         min: 1.0,
         max: 5000.0,
         description: "initial substrate temperature",
-        get: |s| s.substrate.initial_temperature_k,
-        set: |s, v| {
-            s.substrate.initial_temperature_k = Some(v);
-            true
-        },
+        get: |s| s.substrate.as_ref().and_then(|b| b.initial_temperature_k),
+        set: |s, v| s.substrate.as_mut().map(|b| b.initial_temperature_k = Some(v)).is_some(),
     },
     Param {
         path: "resolution.particles_per_diameter",
@@ -571,6 +559,9 @@ const MATERIAL_OVERRIDES: [&str; 7] = [
 /// says why not.
 pub fn settable(scene: &Scene, path: &str) -> Result<(f64, f64), String> {
     if let Some(meta) = PARAMS.iter().find(|m| m.path == path) {
+        if path.starts_with("substrate.") && scene.substrate.is_none() {
+            return Err(format!("'{path}': this scene has a [wall], not a [substrate]"));
+        }
         return match (meta.get)(scene) {
             Some(_) => Ok((meta.min, meta.max)),
             None if meta.path.ends_with("length_m") || meta.path.ends_with("initial_temperature_k") => {
@@ -583,7 +574,7 @@ pub fn settable(scene: &Scene, path: &str) -> Result<(f64, f64), String> {
         return Err(format!("'{path}' is not a scene value that can be set (see `coldspray params`)"));
     };
     let (name, key) = rest.split_once('.').unwrap_or((rest, ""));
-    if name != scene.particle.material && name != scene.substrate.material {
+    if !scene.uses_material(name) {
         return Err(format!("no body uses material '{name}'"));
     }
     if !MATERIAL_OVERRIDES.contains(&key) {
@@ -605,7 +596,9 @@ pub fn set(scene: &mut Scene, path: &str, value: f64) -> Result<(), String> {
         return Err(format!("{value} is out of range: '{path}' must lie in [{min:e}, {max:e}]"));
     }
     if let Some(meta) = PARAMS.iter().find(|m| m.path == path) {
-        (meta.set)(scene, value);
+        if !(meta.set)(scene, value) {
+            return Err(format!("'{path}' belongs to a term this scene does not use"));
+        }
         if (meta.get)(scene) != Some(value) {
             return Err(format!("{value} is not an integer: '{path}' takes whole numbers"));
         }

@@ -18,7 +18,10 @@ pub struct Scene {
     #[serde(default)]
     pub geometry: crate::sph::plan::Geometry,
     pub particle: Particle,
-    pub substrate: Substrate,
+    /// The body the particle strikes; a scene has this or a `[wall]`, not both.
+    pub substrate: Option<Substrate>,
+    /// A rigid, flat, frictionless wall in place of a substrate (Taylor bars).
+    pub wall: Option<Wall>,
     #[serde(default)]
     pub resolution: Resolution,
     pub time: Time,
@@ -43,6 +46,13 @@ pub struct Scene {
     /// Per-material overrides of reference values, keyed by material name.
     #[serde(default)]
     pub materials: BTreeMap<String, MaterialOverride>,
+}
+
+impl Scene {
+    /// Whether a body of the scene is made of material `name`.
+    pub fn uses_material(&self, name: &str) -> bool {
+        name == self.particle.material || self.substrate.as_ref().is_some_and(|b| b.material == name)
+    }
 }
 
 /// The powder particle: a disc.
@@ -94,6 +104,12 @@ pub struct Substrate {
     /// Initial temperature (K); defaults to the material's reference temperature.
     pub initial_temperature_k: Option<f64>,
 }
+
+/// A rigid, flat, frictionless wall whose surface is the plane y = 0 (z = 0 in RZ), facing the
+/// particle: it takes no material and no parameter (see `sph::contact::wall`).
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {}
 
 /// Spatial resolution.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

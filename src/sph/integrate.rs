@@ -262,13 +262,17 @@ impl Simulation {
         sim
     }
 
-    /// Energy stored in the contact penalty now (J/m in plane strain, J in RZ; 0 without contact).
+    /// Energy stored in the contact penalty and the wall's now (J/m in plane strain, J in RZ; 0
+    /// without either).
     pub fn contact_stored_energy(&self) -> f64 {
         let ring = super::contact::Ring::of(self.plan.geometry);
-        self.ws
-            .contact
-            .as_ref()
-            .map_or(0.0, |k| super::contact::stored_energy(&self.neighbours.cross, &self.particles.state.x, k, ring))
+        let pairs =
+            self.ws.contact.as_ref().map_or(0.0, |k| {
+                super::contact::stored_energy(&self.neighbours.cross, &self.particles.state.x, k, ring)
+            });
+        let wall =
+            self.plan.wall.as_ref().map_or(0.0, |w| super::contact::wall::stored_energy(w, &self.particles, ring));
+        pairs + wall
     }
 
     /// Current spacing of particle `i`, √(m_i/ρ_i) with the areal mass in RZ (m): the side of the

@@ -152,8 +152,8 @@ impl Rates {
             ds_dt: vec![Sym2::ZERO; n],
             dtemp_dt: plan.thermal.filter(|t| t.conduction).map(|_| vec![0.0; n]),
             av_heating: vec![0.0; n],
-            interface_power: plan.contact.map(|_| vec![0.0; n]),
-            interface_heating: plan.contact.map(|_| vec![0.0; n]),
+            interface_power: (plan.contact.is_some() || plan.wall.is_some()).then(|| vec![0.0; n]),
+            interface_heating: (plan.contact.is_some() || plan.wall.is_some()).then(|| vec![0.0; n]),
             tensile_power: plan.artificial_stress.map(|_| vec![0.0; n]),
             bond_power: 0.0,
         }
@@ -350,6 +350,15 @@ pub fn evaluate(
             rates.bond_power = bonds.accumulate(&zone, &bf, secant, &mut rates.dv_dt, &particles.fixed);
             counters.count("cohesive_zone");
         }
+    }
+
+    if let (Some(wall), Some(power)) = (plan.wall.as_ref(), rates.interface_power.as_mut()) {
+        if plan.contact.is_none() {
+            // Written by the contact pass when there is one; the wall adds to it.
+            power.fill(0.0);
+        }
+        contact::wall::accumulate(wall, particles, (&state.x, &state.v), ring, &mut rates.dv_dt, power);
+        counters.count("wall");
     }
 
     if let (Some(cond), Some(dt), Some(temp)) =

@@ -34,6 +34,10 @@ pub struct BodyPlan {
     pub particles: usize,
     /// Number of fixed particles.
     pub fixed_particles: usize,
+    /// Initial length along the impact direction of a bar-shaped body (m); `None` otherwise.
+    /// A bar's run reports its final length and impact face (`output::BarMeasures`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bar_length_m: Option<f64>,
     #[serde(skip)]
     pub lattice: Lattice,
 }
@@ -43,6 +47,13 @@ impl BodyPlan {
     pub fn lattice_extent_x(&self) -> f64 {
         let xs = self.lattice.positions.iter().map(|p| p.x);
         let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)));
+        hi - lo
+    }
+
+    /// Height of the initial lattice measured between outermost particle centres (m).
+    pub fn lattice_extent_y(&self) -> f64 {
+        let ys = self.lattice.positions.iter().map(|p| p.y);
+        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| (lo.min(y), hi.max(y)));
         hi - lo
     }
 
@@ -69,6 +80,7 @@ impl BodyPlan {
             initial_temperature_k,
             particles: lattice.positions.len(),
             fixed_particles: lattice.fixed.iter().filter(|f| **f).count(),
+            bar_length_m: None,
             lattice,
         }
     }
@@ -122,6 +134,14 @@ pub struct CohesiveZone {
     /// Mode-mixity weight β of the effective opening δ_eff = √(⟨δ_n⟩² + β² δ_t²) (Camacho &
     /// Ortiz 1996): the shear strength is β σ0 and a pure slip breaks the bond at δc/β.
     pub shear_ratio: f64,
+}
+
+/// A rigid, flat, frictionless wall: the plane y = `surface_y_m` (z in RZ), bodies above it (see
+/// `contact::wall`).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct RigidWall {
+    /// Height of the wall's surface (m).
+    pub surface_y_m: f64,
 }
 
 /// Time control.
@@ -187,6 +207,9 @@ pub struct Plan {
     pub artificial_stress: Option<ArtificialStress>,
     pub thermal: Option<Thermal>,
     pub contact: Option<Contact>,
+    /// A rigid wall the bodies press on; present in place of a substrate (Taylor bars).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall: Option<RigidWall>,
 }
 
 impl Plan {
@@ -218,6 +241,9 @@ impl Plan {
             if c.cohesive_zone.is_some() {
                 p.push("cohesive_zone");
             }
+        }
+        if self.wall.is_some() {
+            p.push("wall");
         }
         if self.thermal.is_some_and(|t| t.conduction) {
             p.push("heat_conduction");

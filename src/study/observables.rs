@@ -147,6 +147,61 @@ pub fn impact(sim: &Simulation) -> Impact {
     }
 }
 
+/// The measures of a Taylor bar (a bar-shaped particle, `BodyPlan::bar_length_m`), as the
+/// finite-element references report them: lengths on particle boundaries (extent plus one spacing),
+/// the impact face followed as the particles that started in the bar's lowest row (the
+/// analogue of the face's corner node of a mesh).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Bar {
+    /// Initial length (m).
+    pub initial_length_m: f64,
+    /// Length now: the axial extent of the bar's attached particles (m).
+    pub length_m: f64,
+    /// Diameter of the impact face now (m): in RZ twice the outer radius of the initial lowest
+    /// row, in plane strain its width.
+    pub impact_face_diameter_m: f64,
+    /// Largest equivalent plastic strain in the bar.
+    pub max_plastic_strain: f64,
+    /// Plastic strain of the particle of the initial lowest row nearest the axis (the element the
+    /// references report).
+    pub face_centre_plastic_strain: f64,
+    /// Temperature of that particle (K; `None` without a temperature field).
+    pub face_centre_temperature_k: Option<f64>,
+}
+
+/// The bar measures of the particle body, when it is a bar.
+pub fn bar(sim: &Simulation) -> Option<Bar> {
+    let plan = &sim.plan.bodies[PARTICLE];
+    let initial_length_m = plan.bar_length_m?;
+    let p = &sim.particles;
+    let body = &p.bodies[PARTICLE];
+    let dp = body.spacing_m;
+    let (lo, hi) = attached_extent(sim, PARTICLE);
+    let initial = &plan.lattice.positions;
+    let bottom = initial.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+    let face: Vec<usize> =
+        (0..initial.len()).filter(|&k| initial[k].y < bottom + 1e-3 * dp).map(|k| body.range.start + k).collect();
+    let xs = face.iter().map(|&i| p.state.x[i].x);
+    let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let impact_face_diameter_m = match sim.plan.geometry {
+        crate::sph::plan::Geometry::Axisymmetric => 2.0 * (x_hi + 0.5 * dp),
+        crate::sph::plan::Geometry::PlaneStrain => x_hi - x_lo + dp,
+    };
+    let centre = face
+        .iter()
+        .copied()
+        .min_by(|&a, &b| initial[a - body.range.start].x.abs().total_cmp(&initial[b - body.range.start].x.abs()))?;
+    let eps = p.state.eps_p.as_deref();
+    Some(Bar {
+        initial_length_m,
+        length_m: hi.y - lo.y + dp,
+        impact_face_diameter_m,
+        max_plastic_strain: eps.map_or(0.0, |e| body.range.clone().map(|i| e[i]).fold(0.0, f64::max)),
+        face_centre_plastic_strain: eps.map_or(0.0, |e| e[centre]),
+        face_centre_temperature_k: p.state.temperature.as_ref().map(|t| t[centre]),
+    })
+}
+
 /// Length of the particle's surface now in contact with the substrate (m).
 pub fn contact_length(sim: &Simulation) -> f64 {
     use crate::sph::contact::{CONTACT_RANGE, contact_distance};

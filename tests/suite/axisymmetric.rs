@@ -33,6 +33,7 @@ fn cylinder(nx: usize, ny: usize, dp: f64) -> Plan {
         artificial_stress: None,
         thermal: None,
         contact: None,
+        wall: None,
     }
 }
 
@@ -189,6 +190,7 @@ fn ring_contact_conserves_axial_momentum() {
         artificial_stress: None,
         thermal: None,
         contact: Some(plan::Contact { viscosity: false, cohesive_zone: None }),
+        wall: None,
     };
     let mut sim = Simulation::new(plan);
     assert!(sim.neighbours.mirror.as_ref().is_some_and(|m| m.is_empty()), "no image within reach");

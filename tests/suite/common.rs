@@ -78,6 +78,7 @@ pub fn two_blocks(
         artificial_stress: None,
         thermal: None,
         contact,
+        wall: None,
     }
 }
 

@@ -56,6 +56,7 @@ fn conduction_matches_error_function_and_conserves_heat() {
         artificial_stress: None,
         thermal: Some(plan::Thermal { taylor_quinney: 0.9, conduction: true }),
         contact: None,
+        wall: None,
     };
     let (t1, t2) = (400.0, 300.0);
     let mut sim = Simulation::new(plan);

@@ -57,6 +57,7 @@ fn longitudinal_wave_speed_in_plane_strain() {
         artificial_stress: None,
         thermal: None,
         contact: None,
+        wall: None,
     };
     let mut sim = Simulation::new(plan);
     let v0 = 1.0;

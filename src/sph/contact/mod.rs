@@ -36,6 +36,7 @@
 //! bodies or more.
 
 pub mod cohesive_zone;
+pub mod wall;
 
 /// Two particles of different bodies count as in contact for the observables (contact surface,
 /// contact length) when r_ij ≤ CONTACT_RANGE · d_ij with d_ij their current spacing (see
