@@ -18,5 +18,6 @@ mod runs;
 mod scenes;
 mod shapes;
 mod stress;
+mod taylor;
 mod waves;
 mod window_regression;

@@ -8,16 +8,19 @@
 //! itself through a penalty on its gap, normal to the wall only:
 //! ```text
 //! φ_i = ½ k_i (d_i − (y_i − y_w))²⁺ L_i,   F_i = k_i (d_i − (y_i − y_w))⁺ L_i ŷ
-//! d_i = Δp_i / 2,   k_i = 2 M_i,   M = ρ0 c_L0² = K + 4G/3
+//! d_i = Δp_i / 2,   k_i = M_i = ρ0 c_L0² = K + 4G/3
 //! ```
 //! (J and N per metre of depth in plane strain, L_i = 1; in RZ the ring's circumference
-//! L_i = 2π r_i, J and N). d_i puts the particle's cell face on the wall, and k_i is the pair
-//! penalty of `contact` with the other half rigid (half the spacing at modulus M: k = M Δp /
-//! (Δp/2)), so a surface particle takes the traction it is pushed with at an overlap of
-//! t Δp / (2M) (under 1 % of a spacing at 5 GPa in steel). The wall is fixed, so the force is
-//! conservative: its power on the motion is −dφ/dt, booked with the contact's in the interface
-//! ledger, and φ is stored interface energy. As for the ring pairs of `contact`, the radial
-//! derivative of L_i in RZ (a force ½ k gap² 2π) is left out; it is second order in the overlap.
+//! L_i = 2π r_i, J and N). d_i puts the particle's cell face on the wall. k_i is the stiffness
+//! of `contact`'s pair penalty between two particles of the body's own material, so the contact
+//! oscillation is the one the pair penalty already runs stably at; a stiffer "rigid" choice
+//! (2M, a rigid half-spacing) made the midpoint rule's energy error of an elastic block striking
+//! the wall 25× larger at Courant 0.3 (6.5e-3 against 2.5e-4 of the kinetic energy). A surface
+//! particle takes the traction t it is pushed with at an overlap t Δp / M (under 2 % of a
+//! spacing at 5 GPa in steel). The wall is fixed, so the force is conservative: its power on the
+//! motion is −dφ/dt, booked with the contact's in the interface ledger, and φ is stored interface
+//! energy. As for the ring pairs of `contact`, the radial derivative of L_i in RZ (a force
+//! ½ k gap² 2π) is left out; it is second order in the overlap.
 //! Active when the plan has a wall.
 
 use crate::sph::body::Particles;
@@ -32,7 +35,7 @@ fn constants(particles: &Particles) -> Vec<(std::ops::Range<usize>, f64, f64)> {
         .iter()
         .map(|b| {
             let m = b.material.reference_density() * b.material.longitudinal_wave_speed().powi(2);
-            (b.range.clone(), 0.5 * b.spacing_m, 2.0 * m)
+            (b.range.clone(), 0.5 * b.spacing_m, m)
         })
         .collect()
 }
