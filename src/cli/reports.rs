@@ -29,14 +29,16 @@ pub fn report(out: &Path, data_dir: &Path, overrides: &[String], only: &[Part]) 
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let study = |name: &str| Study::load(&root.join(format!("studies/{name}.toml")), overrides, data_dir);
     let wanted = |p: Part| only.is_empty() || only.contains(&p);
-    let bar = spinner(false, "regenerating reports (Case A run, window searches, calibrations)");
+    let bar = spinner(false, "regenerating reports (Case A in both geometries, window searches, calibrations)");
     let mut written: Vec<PathBuf> = Vec::new();
     let mut work = || -> Result<(), CliError> {
         if wanted(Part::CaseA) {
-            let case_a =
-                case_a::run(study("cu-steel-700")?.plan, 25e-9).map_err(|e| CliError::Stopped(e.to_string()))?;
+            let run = |name: &str| -> Result<case_a::CaseA, CliError> {
+                case_a::run(study(name)?.plan, 25e-9).map_err(|e| CliError::Stopped(e.to_string()))
+            };
+            let (plane_strain, rz) = (run("cu-steel-700")?, run("cu-steel-700-rz")?);
             let dir = out.join("cu-steel-700");
-            report::write_case_a(&dir, &case_a)?;
+            report::write_case_a(&dir, &plane_strain, Some(&rz))?;
             written.push(dir);
         }
         if wanted(Part::Windows) {

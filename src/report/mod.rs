@@ -47,6 +47,28 @@ pub fn shape_table(rows: &[ShapeRow]) -> PolarsResult<DataFrame> {
     ])
 }
 
+/// The shape measures of the two geometries, one row per time both sampled: each measure as a
+/// `_plane_strain` and an `_rz` column.
+pub fn geometry_table(ps: &[ShapeRow], rz: &[ShapeRow]) -> PolarsResult<DataFrame> {
+    let rows: Vec<(&ShapeRow, &ShapeRow)> =
+        ps.iter().filter_map(|a| rz.iter().find(|b| (b.time_ns - a.time_ns).abs() < 1e-6).map(|b| (a, b))).collect();
+    let mut cols = vec![crate::study::table::float_column("time_ns", &rows, |r| r.0.time_ns)];
+    for (name, f) in SHAPE_MEASURES {
+        cols.push(crate::study::table::float_column(&format!("{name}_plane_strain"), &rows, |r| f(r.0)));
+        cols.push(crate::study::table::float_column(&format!("{name}_rz"), &rows, |r| f(r.1)));
+    }
+    DataFrame::new_infer_height(cols)
+}
+
+/// The measures set side by side by [`geometry_table`] and the comparison paragraph.
+const SHAPE_MEASURES: [(&str, fn(&ShapeRow) -> f64); 5] = [
+    ("flattening_ratio", |r| r.flattening_ratio),
+    ("height_ratio", |r| r.height_ratio),
+    ("crater_depth_um", |r| r.crater_depth_um),
+    ("crater_width_um", |r| r.crater_width_um),
+    ("max_plastic_strain", |r| r.max_plastic_strain),
+];
+
 /// A polars frame as a Markdown table, every float with `decimals` decimals.
 pub fn markdown_table(df: &DataFrame, decimals: usize) -> String {
     markdown_table_with(df, |v| format!("{v:.decimals$}"))
@@ -82,8 +104,9 @@ fn plan_block(plan: &Plan) -> String {
     )
 }
 
-/// The Case A page.
-pub fn case_a_page(c: &CaseA, version: &str, wall: &str) -> String {
+/// The Case A page: the plane-strain run `c` and, when given, its axisymmetric twin `rz`
+/// (`studies/cu-steel-700-rz.toml`) side by side.
+pub fn case_a_page(c: &CaseA, rz: Option<&CaseA>, version: &str, wall: &str) -> String {
     let b = &c.plan.bodies[PARTICLE];
     let ppd = (c.plan.diameter_m(PARTICLE) / b.spacing_m).round();
     let table = shape_table(&c.rows).map(|df| markdown_table(&df, 3)).unwrap_or_default();
@@ -107,6 +130,9 @@ pub fn case_a_page(c: &CaseA, version: &str, wall: &str) -> String {
         s,
         "![particle and substrate shapes coloured by plastic strain](shapes.png)\n\n![shape metrics against time](metrics.png)\n"
     );
+    if let Some(rz) = rz {
+        s.push_str(&geometry_section(c, rz));
+    }
     let _ = writeln!(
         s,
         "## Against CTH (Dykhuizen et al. 1999)\n\nNo digitised CTH profile is available to us, so no boundary distance is reported; `coldspray compare` computes one for any profile file in the format of `reference-data/profiles/README.md`. Dykhuizen's qualitative findings (crater depth grows with speed, splat width is less sensitive, lengths scale with diameter, no melting) are checked by `coldspray trends` and asserted by the test suite at 12 cells across.\n"
@@ -115,15 +141,81 @@ pub fn case_a_page(c: &CaseA, version: &str, wall: &str) -> String {
     s
 }
 
-/// Write the Case A report into `dir`.
-pub fn write_case_a(dir: &Path, c: &CaseA) -> Result<(), ReportError> {
+/// The section that sets plane strain and RZ side by side: run facts, the table at every sampled
+/// time, and the change at the last common time.
+fn geometry_section(ps: &CaseA, rz: &CaseA) -> String {
+    let mut s = String::new();
+    let b = &rz.plan.bodies[PARTICLE];
+    let _ = writeln!(
+        s,
+        "## Plane strain and axisymmetric (RZ) side by side\n\nThe same scene as a sphere (`studies/cu-steel-700-rz.toml`, the geometry of the CTH calculations): {} cells across, h = {:.2} Δp; {} particles (the half r > 0) against {} in plane strain; {} steps; energy balance {:.1e} of the initial kinetic energy. In the figure `shapes_geometries.png` each panel shows plane strain on the left half (x < 0) and RZ on the right (x = r > 0), the same scale on both axes.\n",
+        (rz.plan.diameter_m(PARTICLE) / b.spacing_m).round(),
+        rz.plan.smoothing_length_m / b.spacing_m,
+        rz.plan.particle_count(),
+        ps.plan.particle_count(),
+        rz.steps,
+        rz.energy_error
+    );
+    let _ = writeln!(s, "![plane strain (left) and RZ (right) coloured by plastic strain](shapes_geometries.png)\n");
+    if let Ok(df) = geometry_table(&ps.rows, &rz.rows) {
+        s.push_str(&markdown_table(&df, 3));
+        s.push('\n');
+    }
+    let last = ps
+        .rows
+        .iter()
+        .rev()
+        .find_map(|a| rz.rows.iter().find(|b| (b.time_ns - a.time_ns).abs() < 1e-6).map(|b| (a, b)));
+    if let Some((a, b)) = last {
+        let changes: Vec<String> = SHAPE_MEASURES
+            .iter()
+            .map(|(name, f)| {
+                let (x, y) = (f(a), f(b));
+                let rel = if x != 0.0 { format!("{:+.0} %", 100.0 * (y - x) / x) } else { "—".into() };
+                format!("{name} {x:.3} → {y:.3} ({rel})")
+            })
+            .collect();
+        let _ = writeln!(s, "What changes from plane strain to RZ at {:.0} ns: {}.\n", a.time_ns, changes.join("; "));
+    }
+    s
+}
+
+/// Frames of the two geometries merged for one figure: plane strain at x ≤ 0, RZ at x > 0, for
+/// the times both sampled.
+fn merged_frames(ps: &[figures::Frame], rz: &[figures::Frame]) -> Vec<figures::Frame> {
+    ps.iter()
+        .filter_map(|a| {
+            let b = rz.iter().find(|b| (b.time_ns - a.time_ns).abs() < 1e-6)?;
+            let points = a.points.iter().filter(|p| p.0 <= 0.0).chain(b.points.iter().filter(|p| p.0 > 0.0)).copied();
+            Some(figures::Frame { time_ns: a.time_ns, points: points.collect() })
+        })
+        .collect()
+}
+
+/// Write the Case A report into `dir` (with the RZ twin `rz` side by side when given).
+pub fn write_case_a(dir: &Path, c: &CaseA, rz: Option<&CaseA>) -> Result<(), ReportError> {
     std::fs::create_dir_all(dir).map_err(|e| ReportError::Other(format!("{}: {e}", dir.display())))?;
     let mut df = shape_table(&c.rows).map_err(|e| ReportError::Other(e.to_string()))?;
     crate::study::table::write_csv(&mut df, &dir.join("metrics.csv"), 6)
         .map_err(|e| ReportError::Other(e.to_string()))?;
-    let frames: Vec<figures::Frame> =
-        c.frames.iter().filter(|f| (f.time_ns / 50.0 - (f.time_ns / 50.0).round()).abs() < 1e-6).cloned().collect();
+    let every_50_ns = |frames: &[figures::Frame]| -> Vec<figures::Frame> {
+        frames.iter().filter(|f| (f.time_ns / 50.0 - (f.time_ns / 50.0).round()).abs() < 1e-6).cloned().collect()
+    };
+    let frames = every_50_ns(&c.frames);
     let fig = |e: Box<dyn std::error::Error>| ReportError::Other(format!("figure: {e}"));
+    if let Some(rz) = rz {
+        let merged = merged_frames(&frames, &every_50_ns(&rz.frames));
+        figures::both(
+            &dir.join("shapes_geometries"),
+            (1500, 720),
+            |r| figures::shapes(r, &merged, 3.0),
+            |r| figures::shapes(r, &merged, 3.0),
+        )
+        .map_err(fig)?;
+        let mut df = geometry_table(&c.rows, &rz.rows).map_err(|e| ReportError::Other(e.to_string()))?;
+        crate::study::table::write_csv(&mut df, &dir.join("metrics_geometries.csv"), 6)
+            .map_err(|e| ReportError::Other(e.to_string()))?;
+    }
     figures::both(
         &dir.join("shapes"),
         (1500, 720),
@@ -143,6 +235,7 @@ pub fn write_case_a(dir: &Path, c: &CaseA) -> Result<(), ReportError> {
         .map_err(fig)?;
     let page = case_a_page(
         c,
+        rz,
         &output::version(),
         &format!("{:.0} s on {} threads", c.wall_time_s, rayon::current_num_threads()),
     );
@@ -262,20 +355,31 @@ pub fn window_page(
     s
 }
 
+/// Four decimals in [0.1, 1e4), five significant digits in scientific notation elsewhere (lengths
+/// in metres stay readable).
+fn significant(v: f64) -> String {
+    if v == 0.0 || (0.1..1e4).contains(&v.abs()) { format!("{v:.4}") } else { format!("{v:.4e}") }
+}
+
 /// The convergence page (README.md) and the Pareto figure `converge.png`/`.svg`: the error of
 /// each observable against its Richardson estimate, against wall time, log–log (observables
 /// without an estimate are left out of the figure and say why in the table).
 /// `title` names the study and any `--set` overrides it ran with.
 pub fn write_converge(dir: &Path, title: &str, c: &crate::study::converge::Convergence) -> Result<(), ReportError> {
+    let when = if c.levels.iter().all(|l| l.contact_time_s.is_none()) {
+        let end = c.levels.iter().map(|l| l.observed_at_s).fold(0.0, f64::max);
+        format!("at the end of the run ({:.0} ns; the scene has no substrate to contact)", end * 1e9)
+    } else {
+        format!("{:.0} ns after first contact", c.after_contact_s * 1e9)
+    };
     let mut s = format!(
-        "# Run time against error: {title}\n\nObservables {:.0} ns after first contact; code {}.\n\n| cells across | particles | steps | wall (s) | {} |\n|---|---|---|---|{}\n",
-        c.after_contact_s * 1e9,
+        "# Run time against error: {title}\n\nObservables {when}; code {}.\n\n| cells across | particles | steps | wall (s) | {} |\n|---|---|---|---|{}\n",
         output::version(),
         c.observables.join(" | "),
         "---|".repeat(c.observables.len())
     );
     for l in &c.levels {
-        let values: Vec<String> = l.values.iter().map(|v| format!("{v:.4}")).collect();
+        let values: Vec<String> = l.values.iter().map(|&v| significant(v)).collect();
         let _ = writeln!(
             s,
             "| {} | {} | {} | {:.1} | {} |",
@@ -290,7 +394,7 @@ pub fn write_converge(dir: &Path, title: &str, c: &crate::study::converge::Conve
         s,
         "\n| observable | observed order | Richardson estimate | error of the two finest (% of the estimate) | note |\n|---|---|---|---|---|"
     );
-    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.4}"));
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), significant);
     for e in &c.estimates {
         let k = e.errors.len();
         let rel = match (e.richardson, k >= 2) {

@@ -24,6 +24,11 @@ pub struct Level {
     pub steps: u64,
     pub wall_time_s: f64,
     pub threads: usize,
+    /// Simulated time at which the observables were taken (s): `after_contact_s` after the first
+    /// contact, or the end of the run when the bodies never met (a bar on a wall).
+    pub observed_at_s: f64,
+    /// Time of the first contact with the substrate (s); `None` when there was none.
+    pub contact_time_s: Option<f64>,
     /// Observable values, in the order of [`Convergence::observables`].
     pub values: Vec<f64>,
 }
@@ -100,7 +105,7 @@ pub fn run(
     let mut levels = Vec::new();
     for &n in resolutions {
         let start = Instant::now();
-        let (sim, _) = impact::run_past_contact(plan_for(n), after_contact_s, true)?;
+        let (sim, surface) = impact::run_past_contact(plan_for(n), after_contact_s, true)?;
         let state = observables::State::of(&sim);
         levels.push(Level {
             particles_per_diameter: n,
@@ -108,6 +113,8 @@ pub fn run(
             steps: sim.step,
             wall_time_s: start.elapsed().as_secs_f64(),
             threads: rayon::current_num_threads(),
+            observed_at_s: sim.time_s,
+            contact_time_s: surface.contact_time_s,
             values: observables.iter().map(|o| (o.measure)(&state)).collect(),
         });
     }

@@ -319,6 +319,21 @@ pub static REGISTRY: &[Observable] = &[
         measure: |s| diagnostics::max_plastic_strain(s.sim),
     },
     Observable {
+        name: "bar_length_m",
+        description: "a bar's length (NaN unless the particle is a bar)",
+        measure: |s| bar(s.sim).map_or(f64::NAN, |b| b.length_m),
+    },
+    Observable {
+        name: "impact_face_diameter_m",
+        description: "diameter of a bar's impact face (NaN unless the particle is a bar)",
+        measure: |s| bar(s.sim).map_or(f64::NAN, |b| b.impact_face_diameter_m),
+    },
+    Observable {
+        name: "face_centre_plastic_strain",
+        description: "plastic strain at the centre of a bar's impact face (NaN unless the particle is a bar)",
+        measure: |s| bar(s.sim).map_or(f64::NAN, |b| b.face_centre_plastic_strain),
+    },
+    Observable {
         name: "particle_centre_y_m",
         description: "particle centre of mass above the initial substrate surface",
         measure: |s| s.impact.particle_centre_y_m,

@@ -4,6 +4,7 @@
 use super::common;
 use coldspray::scene::geometry;
 use coldspray::sph::Simulation;
+use coldspray::sph::material::Strength;
 use coldspray::sph::plan::{self, BodyPlan, Geometry, Plan};
 use coldspray::sph::tensor::Vec2;
 use std::f64::consts::PI;
@@ -247,4 +248,73 @@ fn case_a_as_a_sphere_keeps_its_invariants_and_closes_its_energy_budget() {
     assert!(e1.kinetic_j_per_m < 0.02 * e0.kinetic_j_per_m, "the particle has stopped");
     let o = coldspray::study::observables::impact(&sim);
     assert!(o.flattening_ratio > 1.3 && o.height_ratio < 0.7 && o.crater_depth_m > 0.0, "{o:?}");
+}
+
+/// Hertz's elastic impact of a sphere on a half-space (Johnson, Contact Mechanics, 1985, §11.4):
+/// F = (4/3) E* √R δ^{3/2} gives the largest approach δ* = (15 m v² / (16 E* √R))^{2/5} and the
+/// contact time t_c = 2.94 δ*/v, with 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2 and m the sphere's mass
+/// (the half-space does not move). Returns t_c (s).
+fn hertz_contact_time(m: &coldspray::sph::material::Material, radius_m: f64, speed: f64) -> f64 {
+    let (k, g) = (m.bulk_modulus(), m.shear_modulus());
+    let e = 9.0 * k * g / (3.0 * k + g);
+    let nu = (3.0 * k - 2.0 * g) / (2.0 * (3.0 * k + g));
+    let e_star = e / (2.0 * (1.0 - nu * nu));
+    let mass = m.reference_density() * 4.0 / 3.0 * std::f64::consts::PI * radius_m.powi(3);
+    let approach = (15.0 * mass * speed * speed / (16.0 * e_star * radius_m.sqrt())).powf(0.4);
+    2.94 * approach / speed
+}
+
+/// Contact time of an elastic (plasticity off) 42CrMo4 sphere of 25 µm on an elastic 42CrMo4
+/// block at 100 m/s in RZ, against Hertz. At 100 m/s the largest approach is 9 % of the radius
+/// (contact radius 0.31 R, within Hertz's small-contact assumption) and the contact lasts about 8
+/// longitudinal transit times of the sphere (quasi-static enough). The contact time is measured
+/// from the first to the last instant a cross-body pair overlaps (stored contact energy > 0).
+fn rz_contact_time(cells: u32) -> (f64, f64) {
+    let cells = format!("resolution.particles_per_diameter={cells}");
+    let mut plan = common::plan(
+        "studies/cu-steel-700-rz.toml",
+        &[
+            "particle.material=steel_42crmo4",
+            "substrate.material=steel_42crmo4",
+            "particle.velocity_m_per_s=100",
+            "particle.gap_spacings=1",
+            "substrate.width_diameters=4",
+            "substrate.height_diameters=3",
+            &cells,
+            "time.end_time_s=100e-9",
+        ],
+    );
+    // Artificial viscosity stays on, as in every study (without it the ring on the axis at the
+    // contact point loses internal energy below zero: the near-axis defect of `terms::hoop`).
+    plan.thermal = None;
+    plan.artificial_stress = None;
+    for b in &mut plan.bodies {
+        b.material.strength = Strength::Elastic { shear_modulus_pa: b.material.shear_modulus() };
+    }
+    let radius = 0.5 * 25e-6;
+    let expected = hertz_contact_time(&plan.bodies[0].material, radius, 100.0);
+    let mut sim = Simulation::new(plan);
+    sim.coast(sim.free_flight_time());
+    let (mut first, mut last) = (None, None);
+    while !sim.finished() {
+        sim.step().unwrap_or_else(|e| panic!("run failed: {e}"));
+        if sim.contact_stored_energy() > 0.0 {
+            first.get_or_insert(sim.time_s);
+            last = Some(sim.time_s);
+        }
+    }
+    (last.unwrap() - first.expect("the sphere reached the block"), expected)
+}
+
+/// Ladder (contact time over Hertz's): 0.785 / 0.939 / 0.955 at 20 / 40 / 60 cells across,
+/// approaching from below (the lattice sphere's flat bottom row makes the first contact stiffer);
+/// a substrate twice as wide and deep moves the 40-cell value by 0.1 %, so the finite block is not
+/// the cause. The tolerance at 40 cells, 8 %, is the measured 6.1 % plus the change to 60 cells.
+#[test]
+fn elastic_sphere_contact_time_approaches_hertz() {
+    let (coarse, hertz) = rz_contact_time(20);
+    let (fine, _) = rz_contact_time(40);
+    let (e_coarse, e_fine) = ((coarse / hertz - 1.0).abs(), (fine / hertz - 1.0).abs());
+    assert!(e_fine < 0.08, "40 cells: contact time {:.3} ns against Hertz {:.3} ns", fine * 1e9, hertz * 1e9);
+    assert!(e_fine < e_coarse, "no closer to Hertz at 40 cells ({e_fine:.3}) than at 20 ({e_coarse:.3})");
 }

@@ -6,13 +6,14 @@ use coldspray::report;
 use coldspray::scene::{Study, materials};
 use coldspray::study::window;
 
-/// The Case A page of a coarse 40 ns run: text, shape table (fixed decimals) and plan.
+/// The Case A page of a coarse 80 ns run (35 ns past contact) in both geometries: text, shape tables (fixed
+/// decimals), the comparison and the plan.
 #[test]
 fn case_a_page_is_pinned() {
-    let plan =
-        common::plan("studies/cu-steel-700.toml", &["resolution.particles_per_diameter=8", "time.end_time_s=40e-9"]);
-    let c = coldspray::study::case_a::run(plan, 10e-9).unwrap();
-    let page = report::case_a_page(&c, "test", "fixed");
+    let coarse = ["resolution.particles_per_diameter=8", "time.end_time_s=80e-9"];
+    let run = |study: &str| coldspray::study::case_a::run(common::plan(study, &coarse), 20e-9).unwrap();
+    let (c, rz) = (run("studies/cu-steel-700.toml"), run("studies/cu-steel-700-rz.toml"));
+    let page = report::case_a_page(&c, Some(&rz), "test", "fixed");
     insta::assert_snapshot!("case_a_page", page);
 }
 
