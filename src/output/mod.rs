@@ -104,6 +104,15 @@ pub fn history_row(sim: &Simulation) -> Vec<f64> {
     observables::REGISTRY.iter().map(|o| (o.measure)(&state)).collect()
 }
 
+/// The `history.csv` column of a registry observable: its name, except that in RZ, where every
+/// particle is a whole ring, energies are in J and the `_j_per_m` of their names becomes `_j`.
+pub fn column_name(name: &str, geometry: crate::sph::plan::Geometry) -> String {
+    match geometry {
+        crate::sph::plan::Geometry::PlaneStrain => name.to_string(),
+        crate::sph::plan::Geometry::Axisymmetric => name.replace("_j_per_m", "_j"),
+    }
+}
+
 /// Writes history rows and snapshots at the plan's intervals while a run goes on.
 pub struct RunWriter {
     dir: PathBuf,
@@ -166,7 +175,8 @@ impl RunWriter {
         prepare_dir(dir, force, &["summary.json", "history.csv", "snapshots.pvd"], &["snapshots"])?;
         let snaps = dir.join("snapshots");
         std::fs::create_dir_all(&snaps).map_err(io(&snaps))?;
-        let mut history = observables::REGISTRY.iter().map(|o| o.name).collect::<Vec<_>>().join(",");
+        let mut history =
+            observables::REGISTRY.iter().map(|o| column_name(o.name, plan.geometry)).collect::<Vec<_>>().join(",");
         history.push('\n');
         Ok(RunWriter {
             dir: dir.to_path_buf(),

@@ -318,3 +318,98 @@ fn elastic_sphere_contact_time_approaches_hertz() {
     assert!(e_fine < 0.08, "40 cells: contact time {:.3} ns against Hertz {:.3} ns", fine * 1e9, hertz * 1e9);
     assert!(e_fine < e_coarse, "no closer to Hertz at 40 cells ({e_fine:.3}) than at 20 ({e_coarse:.3})");
 }
+
+/// Verney's imploding shell (after Spheral's `Verney-RZ.py`; Howell & Ball 2002): a beryllium
+/// shell R0 = 8 cm, R1 = 10 cm, rigid–perfectly plastic and incompressible in the analysis, given
+/// v = −u0 (R0/R)² R̂ with u0 = √(4 Y R1 F / (3 ρ (R1 − R0))),
+/// F = ∫_λ^1 x² ln(1 + 3(α + α² + α³)/x³) dx, α = R1/R0 − 1, comes to rest with its inner radius
+/// at λ R0; here λ = 1/2. The inner radius of the run is inferred from the mean radius R_c of the
+/// innermost lattice layer by incompressibility, r_in³ = R_c³ − ((R0 + Δp/2)³ − R0³), and taken
+/// at its smallest over 0–150 µs (after it the elastic shell rings about its rest radius).
+/// Returns (r_in, R0 λ) in m.
+fn verney_inner_radius(layers: usize) -> (f64, f64) {
+    let (r0, r1, lambda) = (0.08, 0.10, 0.5);
+    let alpha = r1 / r0 - 1.0;
+    let k = 3.0 * (alpha + alpha * alpha + alpha * alpha * alpha);
+    let f = |x: f64| x * x * (1.0 + k / (x * x * x)).ln();
+    let n = 1000;
+    let h = (1.0 - lambda) / n as f64;
+    let simpson: f64 = (0..=n)
+        .map(|i| {
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            w * f(lambda + i as f64 * h)
+        })
+        .sum::<f64>()
+        * h
+        / 3.0;
+    let material = common::material("be_verney", false);
+    let (rho, yield_pa) = (material.reference_density(), 330.0e6);
+    let u0 = (4.0 * yield_pa * r1 * simpson / (3.0 * rho * (r1 - r0))).sqrt();
+    let dp = (r1 - r0) / layers as f64;
+    let cells = (r1 / dp).round() as usize;
+    let mut positions = Vec::new();
+    for j in 0..2 * cells {
+        for i in 0..cells {
+            let x = Vec2::new((i as f64 + 0.5) * dp, (j as f64 + 0.5) * dp - r1);
+            if x.norm() > r0 && x.norm() < r1 {
+                positions.push(x);
+            }
+        }
+    }
+    let n_particles = positions.len();
+    let lattice = plan::Lattice { positions: positions.clone(), fixed: vec![false; n_particles] };
+    let plan = Plan {
+        geometry: Geometry::Axisymmetric,
+        name: "verney".into(),
+        smoothing_length_m: 1.3 * dp,
+        bodies: vec![BodyPlan::new("shell", material, dp, lattice, Vec2::zeros(), 293.0)],
+        time: plan::TimeControl {
+            end_time_s: 150e-6,
+            courant: 0.3,
+            acceleration_factor: 0.25,
+            max_steps: 10_000_000,
+            max_energy_drift: 0.05,
+        },
+        output: plan::OutputControl { snapshot_interval_s: 150e-6, history_interval_s: 150e-6 },
+        artificial_viscosity: Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01 }),
+        artificial_stress: None,
+        thermal: None,
+        contact: None,
+        wall: None,
+    };
+    let mut sim = Simulation::new(plan);
+    for (v, x) in sim.particles.state.v.iter_mut().zip(&positions) {
+        let r = x.norm();
+        *v = -x / r * (u0 * (r0 / r).powi(2));
+    }
+    let inner: Vec<usize> = (0..n_particles).filter(|&i| positions[i].norm() < r0 + dp).collect();
+    let volume_inside_centres = (r0 + 0.5 * dp).powi(3) - r0.powi(3);
+    let mut smallest = f64::INFINITY;
+    while !sim.finished() {
+        sim.step().unwrap_or_else(|e| panic!("run failed: {e}"));
+        let mean = inner.iter().map(|&i| sim.particles.state.x[i].norm()).sum::<f64>() / inner.len() as f64;
+        smallest = smallest.min((mean.powi(3) - volume_inside_centres).cbrt());
+    }
+    (smallest, lambda * r0)
+}
+
+/// Ladder (smallest inner radius against the analytic 4 cm): +0.28 / −0.99 / −1.28 % at 10 / 20 /
+/// 30 layers across the shell; observed order 1.7, Richardson estimate −1.6 % (the run is
+/// elastic–plastic and slightly compressible, the analysis rigid–plastic and incompressible). The
+/// tolerance at 20 layers, 2 %, is that estimate plus the 20-layer value's distance from it.
+#[test]
+fn verney_shell_stops_at_half_its_inner_radius() {
+    let (r, expected) = verney_inner_radius(20);
+    assert!(
+        (r / expected - 1.0).abs() < 0.02,
+        "inner radius {:.4} cm against the analytic {:.4} cm",
+        r * 100.0,
+        expected * 100.0
+    );
+}
