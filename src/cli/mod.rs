@@ -215,10 +215,11 @@ pub enum Command {
         #[command(flatten)]
         output: OutArgs,
     },
-    /// Regenerate the validation reports into --out: the Case A page, the Case B window page
-    /// (three window studies) and the calibration pages (cached simulations are replayed).
+    /// Regenerate the validation reports into --out: the Case A page (both geometries), the Case B
+    /// window page (three window studies), the calibration pages (cached simulations are
+    /// replayed) and the Taylor-bar page (a 16–64-cell ladder, about 6 minutes on 2 cores).
     Report {
-        /// Only these parts (comma-separated): case-a, windows, calibrations (default: all).
+        /// Only these parts (comma-separated): case-a, windows, calibrations, taylor (default: all).
         #[arg(long, value_delimiter = ',', value_enum)]
         only: Vec<reports::Part>,
         /// Output folder.

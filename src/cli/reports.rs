@@ -16,7 +16,11 @@ pub enum Part {
     CaseA,
     Windows,
     Calibrations,
+    Taylor,
 }
+
+/// Cells across the 42CrMo4 bar of the Taylor page's ladder.
+const TAYLOR_LADDER: [u32; 4] = [16, 32, 48, 64];
 
 /// The window studies of the Case B page.
 const WINDOW_STUDIES: [&str; 3] = ["al-steel-window", "al-steel-window-strong-adhesion", "al-steel-window-calibrated"];
@@ -29,7 +33,8 @@ pub fn report(out: &Path, data_dir: &Path, overrides: &[String], only: &[Part]) 
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let study = |name: &str| Study::load(&root.join(format!("studies/{name}.toml")), overrides, data_dir);
     let wanted = |p: Part| only.is_empty() || only.contains(&p);
-    let bar = spinner(false, "regenerating reports (Case A in both geometries, window searches, calibrations)");
+    let bar =
+        spinner(false, "regenerating reports (Case A in both geometries, window searches, calibrations, Taylor bars)");
     let mut written: Vec<PathBuf> = Vec::new();
     let mut work = || -> Result<(), CliError> {
         if wanted(Part::CaseA) {
@@ -51,6 +56,36 @@ pub fn report(out: &Path, data_dir: &Path, overrides: &[String], only: &[Part]) 
                 searched.push((s, w, t.elapsed().as_secs_f64()));
             }
             written.extend(report::write_windows(out, data_dir, &searched, start.elapsed().as_secs_f64())?);
+        }
+        if wanted(Part::Taylor) {
+            let bar = study("taylor-42crmo4-rz")?;
+            let followed: Vec<_> = report::TAYLOR_OBSERVABLES
+                .iter()
+                .map(|n| crate::study::observables::named(n).expect("a registry observable"))
+                .collect();
+            let mut plans = Vec::new();
+            for n in TAYLOR_LADDER {
+                plans.push(bar.with(&[("resolution.particles_per_diameter", n as f64)])?.plan);
+            }
+            let plan_for = |n: u32| plans[TAYLOR_LADDER.iter().position(|&k| k == n).expect("a ladder level")].clone();
+            let ladder = crate::study::converge::run(&TAYLOR_LADDER, bar.plan.time.end_time_s, &followed, &plan_for)
+                .map_err(|e| CliError::Stopped(e.to_string()))?;
+            let copper = study("taylor-cu-rz")?;
+            let mut sim = crate::sph::Simulation::new(copper.plan);
+            sim.run(|_| {}).map_err(|e| CliError::Stopped(e.to_string()))?;
+            let reference = crate::study::reference::taylor_42crmo4(data_dir)?;
+            let dir = out.join("taylor-rz");
+            std::fs::create_dir_all(&dir).map_err(|e| CliError::Output(format!("{}: {e}", dir.display())))?;
+            let page = report::taylor_page(
+                &ladder,
+                &reference,
+                crate::study::observables::bar(&sim).as_ref(),
+                &output::version(),
+            );
+            std::fs::write(dir.join("README.md"), page)
+                .map_err(|e| CliError::Output(format!("{}: {e}", dir.display())))?;
+            output::write_json(&dir.join("converge.json"), &ladder)?;
+            written.push(dir);
         }
         if wanted(Part::Calibrations) {
             // Each calibration keeps its simulation cache in <out>/<name>/cache (out of git): a

@@ -334,6 +334,11 @@ pub static REGISTRY: &[Observable] = &[
         measure: |s| bar(s.sim).map_or(f64::NAN, |b| b.face_centre_plastic_strain),
     },
     Observable {
+        name: "face_centre_temperature_k",
+        description: "temperature at the centre of a bar's impact face (NaN unless the particle is a bar and temperature is tracked)",
+        measure: |s| bar(s.sim).and_then(|b| b.face_centre_temperature_k).unwrap_or(f64::NAN),
+    },
+    Observable {
         name: "particle_centre_y_m",
         description: "particle centre of mass above the initial substrate surface",
         measure: |s| s.impact.particle_centre_y_m,

@@ -143,3 +143,57 @@ pub fn empirical_critical(data_dir: &Path, material: &str) -> Result<EmpiricalCr
         inputs,
     })
 }
+
+/// One code's result for the axisymmetric 42CrMo4 Taylor bar (`taylor_42crmo4.toml`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct TaylorResult {
+    /// `dynela` or `abaqus`.
+    pub code: String,
+    pub final_length_m: f64,
+    pub impact_face_diameter_m: f64,
+    pub face_centre_plastic_strain: f64,
+    /// Converted from the source's °C (K = °C + 273.15).
+    pub face_centre_temperature_k: f64,
+}
+
+/// The published results of the 42CrMo4 Taylor bar, with the citation.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct TaylorReference {
+    pub citation: String,
+    pub results: Vec<TaylorResult>,
+}
+
+/// Read `taylor_42crmo4.toml`.
+pub fn taylor_42crmo4(data_dir: &Path) -> Result<TaylorReference, SceneError> {
+    let path = data_dir.join("taylor_42crmo4.toml");
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| SceneError::Parse { path: path.clone(), message: e.to_string() })?;
+    let t: toml::Table =
+        toml::from_str(&text).map_err(|e| SceneError::Parse { path: path.clone(), message: e.to_string() })?;
+    let citation = t
+        .get("source")
+        .and_then(|s| s.get("citation"))
+        .and_then(|c| c.as_str())
+        .ok_or_else(|| invalid(&path, "source.citation", "missing"))?
+        .to_string();
+    let results = t.get("results").and_then(|r| r.as_table()).ok_or_else(|| invalid(&path, "results", "missing"))?;
+    let mut out = Vec::new();
+    for (code, r) in results {
+        let value = |field: &str| -> Result<f64, SceneError> {
+            let v = r
+                .get(field)
+                .and_then(|f| f.get("value"))
+                .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)));
+            v.filter(|v| v.is_finite() && *v > 0.0)
+                .ok_or_else(|| invalid(&path, &format!("results.{code}.{field}"), "missing or not a positive number"))
+        };
+        out.push(TaylorResult {
+            code: code.clone(),
+            final_length_m: value("final_length_m")?,
+            impact_face_diameter_m: value("impact_face_diameter_m")?,
+            face_centre_plastic_strain: value("face_centre_plastic_strain")?,
+            face_centre_temperature_k: value("face_centre_temperature_c")? + 273.15,
+        });
+    }
+    Ok(TaylorReference { citation, results: out })
+}

@@ -364,25 +364,8 @@ fn verney_inner_radius(layers: usize) -> (f64, f64) {
     }
     let n_particles = positions.len();
     let lattice = plan::Lattice { positions: positions.clone(), fixed: vec![false; n_particles] };
-    let plan = Plan {
-        geometry: Geometry::Axisymmetric,
-        name: "verney".into(),
-        smoothing_length_m: 1.3 * dp,
-        bodies: vec![BodyPlan::new("shell", material, dp, lattice, Vec2::zeros(), 293.0)],
-        time: plan::TimeControl {
-            end_time_s: 150e-6,
-            courant: 0.3,
-            acceleration_factor: 0.25,
-            max_steps: 10_000_000,
-            max_energy_drift: 0.05,
-        },
-        output: plan::OutputControl { snapshot_interval_s: 150e-6, history_interval_s: 150e-6 },
-        artificial_viscosity: Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01 }),
-        artificial_stress: None,
-        thermal: None,
-        contact: None,
-        wall: None,
-    };
+    let body = BodyPlan::new("shell", material, dp, lattice, Vec2::zeros(), 293.0);
+    let plan = common::single_body_plan("verney", Geometry::Axisymmetric, body, 1.3 * dp, 150e-6);
     let mut sim = Simulation::new(plan);
     for (v, x) in sim.particles.state.v.iter_mut().zip(&positions) {
         let r = x.norm();

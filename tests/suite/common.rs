@@ -40,6 +40,30 @@ pub fn run_steps(plan: Plan, steps: u64) -> Simulation {
     sim
 }
 
+/// The suite's usual time control: Courant 0.3, acceleration factor 0.25, drift guard 5 %.
+pub fn time_control(end_time_s: f64, max_steps: u64) -> plan::TimeControl {
+    plan::TimeControl { end_time_s, courant: 0.3, acceleration_factor: 0.25, max_steps, max_energy_drift: 0.05 }
+}
+
+/// A plan of one body at rest or moving as given, with the suite's usual controls: Courant 0.3,
+/// acceleration factor 0.25, up to 10 million steps, drift guard 5 %, artificial viscosity
+/// α = β = 1, output only at the end; nothing else switched on (tests set what they need).
+pub fn single_body_plan(name: &str, geometry: plan::Geometry, body: BodyPlan, h: f64, end_time_s: f64) -> Plan {
+    Plan {
+        geometry,
+        name: name.into(),
+        smoothing_length_m: h,
+        bodies: vec![body],
+        time: time_control(end_time_s, 10_000_000),
+        output: plan::OutputControl { snapshot_interval_s: end_time_s, history_interval_s: end_time_s },
+        artificial_viscosity: Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01 }),
+        artificial_stress: None,
+        thermal: None,
+        contact: None,
+        wall: None,
+    }
+}
+
 /// Two elastic rectangular blocks of `nx` columns, one on the other and touching (surface rows one
 /// spacing `dp` apart): body 0 ("particle") of `ny_top` rows above body 1 ("substrate") of
 /// `ny_bottom` rows whose lowest `fixed_rows` are fixed. Body 0 moves at `v_top`.
@@ -66,13 +90,7 @@ pub fn two_blocks(
             BodyPlan::new("particle", m.clone(), dp, top, v_top, 293.0),
             BodyPlan::new("substrate", m, dp, bottom, Vec2::zeros(), 293.0),
         ],
-        time: plan::TimeControl {
-            end_time_s,
-            courant: 0.3,
-            acceleration_factor: 0.25,
-            max_steps: 1_000_000,
-            max_energy_drift: 0.05,
-        },
+        time: time_control(end_time_s, 1_000_000),
         output: plan::OutputControl { snapshot_interval_s: end_time_s, history_interval_s: end_time_s },
         artificial_viscosity: Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01 }),
         artificial_stress: None,

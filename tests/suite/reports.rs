@@ -41,3 +41,24 @@ fn window_page_is_pinned() {
     let page = report::window_page(&refs, &model, &published, &[("al_pure".into(), 681.6, 572.2)], "test", "fixed");
     insta::assert_snapshot!("window_page", page);
 }
+
+/// The Taylor page of a coarse ladder (8, 12, 16 cells across, 20 µs of the 42CrMo4 bar) beside
+/// the published results: table, estimates (shown only from order 0.5), notes.
+#[test]
+fn taylor_page_is_pinned() {
+    let levels = [8u32, 12, 16];
+    let plan_for = |n: u32| {
+        common::plan(
+            "studies/taylor-42crmo4-rz.toml",
+            &[&format!("resolution.particles_per_diameter={n}"), "time.end_time_s=20e-6"],
+        )
+    };
+    let followed: Vec<_> =
+        report::TAYLOR_OBSERVABLES.iter().map(|n| coldspray::study::observables::named(n).unwrap()).collect();
+    let mut c = coldspray::study::converge::run(&levels, 20e-6, &followed, &plan_for).unwrap();
+    for l in &mut c.levels {
+        l.wall_time_s = 0.0;
+    }
+    let reference = coldspray::study::reference::taylor_42crmo4(&materials::default_data_dir()).unwrap();
+    insta::assert_snapshot!("taylor_page", report::taylor_page(&c, &reference, None, "test"));
+}

@@ -112,25 +112,9 @@ fn the_wall_is_frictionless_and_conservative() {
     m.strength = Strength::Elastic { shear_modulus_pa: m.shear_modulus() };
     let lattice = coldspray::scene::geometry::rectangle(Vec2::new(0.0, 0.0), 8, 8, dp, 0);
     let v0 = Vec2::new(30.0, -30.0);
-    let plan = Plan {
-        geometry: plan::Geometry::PlaneStrain,
-        name: "block-on-wall".into(),
-        smoothing_length_m: 1.3 * dp,
-        bodies: vec![BodyPlan::new("particle", m, dp, lattice, v0, 293.0)],
-        time: plan::TimeControl {
-            end_time_s: 2e-7,
-            courant: 0.3,
-            acceleration_factor: 0.25,
-            max_steps: 1_000_000,
-            max_energy_drift: 0.05,
-        },
-        output: plan::OutputControl { snapshot_interval_s: 1e-7, history_interval_s: 1e-7 },
-        artificial_viscosity: Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01 }),
-        artificial_stress: None,
-        thermal: None,
-        contact: None,
-        wall: Some(plan::RigidWall { surface_y_m: 0.0 }),
-    };
+    let body = BodyPlan::new("particle", m, dp, lattice, v0, 293.0);
+    let mut plan = common::single_body_plan("block-on-wall", plan::Geometry::PlaneStrain, body, 1.3 * dp, 2e-7);
+    plan.wall = Some(plan::RigidWall { surface_y_m: 0.0 });
     let mut sim = Simulation::new(plan);
     let p0 = diagnostics::momentum(&sim);
     let e0 = diagnostics::energy(&sim);

@@ -9,7 +9,7 @@
 use super::common;
 use coldspray::scene::geometry;
 use coldspray::sph::Simulation;
-use coldspray::sph::plan::{self, BodyPlan, Plan};
+use coldspray::sph::plan::BodyPlan;
 use coldspray::sph::tensor::Vec2;
 
 fn front_position(sim: &Simulation, row_y: f64, dp: f64, v0: f64) -> f64 {
@@ -40,25 +40,10 @@ fn longitudinal_wave_speed_in_plane_strain() {
     let lattice = geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, -0.5 * ny as f64 * dp), nx, ny, dp, 0);
     let h = 1.3 * dp;
     let t_end = 35.0 * dp / c_l;
-    let plan = Plan {
-        geometry: coldspray::sph::plan::Geometry::PlaneStrain,
-        name: "wave".into(),
-        smoothing_length_m: h,
-        bodies: vec![BodyPlan::new("block", material, dp, lattice, Vec2::zeros(), 293.0)],
-        time: plan::TimeControl {
-            end_time_s: t_end,
-            courant: 0.3,
-            acceleration_factor: 0.25,
-            max_steps: 100_000,
-            max_energy_drift: 0.05,
-        },
-        output: plan::OutputControl { snapshot_interval_s: t_end, history_interval_s: t_end / 35.0 },
-        artificial_viscosity: Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01 }),
-        artificial_stress: None,
-        thermal: None,
-        contact: None,
-        wall: None,
-    };
+    let body = BodyPlan::new("block", material, dp, lattice, Vec2::zeros(), 293.0);
+    let mut plan = common::single_body_plan("wave", coldspray::sph::plan::Geometry::PlaneStrain, body, h, t_end);
+    plan.time.max_steps = 100_000;
+    plan.output.history_interval_s = t_end / 35.0;
     let mut sim = Simulation::new(plan);
     let v0 = 1.0;
     for i in 0..sim.particles.len() {
