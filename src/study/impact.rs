@@ -70,8 +70,18 @@ pub struct ImpactResult {
     /// Coefficient of restitution: upward particle speed over impact speed (negative while the
     /// particle still moves into the substrate).
     pub restitution: f64,
-    /// Length of interface held by active bonds, on the particle side (m).
+    /// Length of interface held by active bonds, on the particle side (m; in RZ the length in the
+    /// meridional plane).
     pub bonded_length_m: f64,
+    /// RZ only: the particle's contact area with the substrate at the observation time (m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_area_m2: Option<f64>,
+    /// RZ only: the area of that interface held by active bonds (m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bonded_area_m2: Option<f64>,
+    /// RZ only: bonded area over contact area (`None` also when nothing is in contact).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bonded_fraction: Option<f64>,
     pub bonds: Option<BondCounts>,
     pub flattening_ratio: f64,
     pub height_ratio: f64,
@@ -227,6 +237,7 @@ pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulatio
     let obs = observables::impact(&sim);
     let p = &sim.particles;
     let bonded_length_m = observables::bonded_length(&sim);
+    let areas = observables::interface_areas(&sim);
     let surface_ids: Vec<usize> = p.bodies[PARTICLE].range.clone().filter(|&i| surface.ever[i]).collect();
     let interface_max_temperature_k =
         p.state.temperature.as_ref().map(|t| surface_ids.iter().map(|&i| t[i]).fold(f64::NEG_INFINITY, f64::max));
@@ -244,6 +255,9 @@ pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulatio
         stopped_early,
         restitution: v_p.y / speed,
         bonded_length_m,
+        contact_area_m2: areas.map(|a| a.0),
+        bonded_area_m2: areas.map(|a| a.1),
+        bonded_fraction: areas.filter(|a| a.0 > 0.0).map(|a| a.1 / a.0),
         bonds: sim.bonds.as_ref().map(|b| b.counts),
         flattening_ratio: obs.flattening_ratio,
         height_ratio: obs.height_ratio,

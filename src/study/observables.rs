@@ -202,33 +202,53 @@ pub fn bar(sim: &Simulation) -> Option<Bar> {
     })
 }
 
-/// Length of the particle's surface now in contact with the substrate (m).
-pub fn contact_length(sim: &Simulation) -> f64 {
+/// Whether particle i of the particle body is now in contact with the substrate (a cross-body
+/// pair within `CONTACT_RANGE` of its spacing).
+fn in_contact(sim: &Simulation, i: usize) -> bool {
     use crate::sph::contact::{CONTACT_RANGE, contact_distance};
-    let p = &sim.particles;
-    let list = &sim.neighbours.cross;
-    p.bodies[PARTICLE]
+    let (p, list) = (&sim.particles, &sim.neighbours.cross);
+    list.range(i).any(|k| {
+        let j = list.j[k] as usize;
+        (p.state.x[i] - p.state.x[j]).norm() <= CONTACT_RANGE * contact_distance(sim, i, j)
+    })
+}
+
+/// Σ over the particle body's particles that satisfy `keep` of their spacing √(m/ρ) times
+/// `weight(i)` (1 for a length; 2π r_i for an area in RZ).
+fn interface_sum(sim: &Simulation, keep: impl Fn(usize) -> bool, weight: impl Fn(usize) -> f64) -> f64 {
+    sim.particles.bodies[PARTICLE]
         .range
         .clone()
-        .filter(|&i| {
-            list.range(i).any(|k| {
-                let j = list.j[k] as usize;
-                (p.state.x[i] - p.state.x[j]).norm() <= CONTACT_RANGE * contact_distance(sim, i, j)
-            })
-        })
-        .fold(0.0, |acc, i| acc + sim.spacing_of(i))
+        .filter(|&i| keep(i))
+        .fold(0.0, |acc, i| acc + sim.spacing_of(i) * weight(i))
+}
+
+/// Length of the particle's surface now in contact with the substrate (m; in RZ the length in
+/// the meridional plane, see [`interface_areas`]).
+pub fn contact_length(sim: &Simulation) -> f64 {
+    interface_sum(sim, |i| in_contact(sim, i), |_| 1.0)
 }
 
 /// Interface length held by active cohesive bonds, counted on the particle body (m): the
 /// spacing √(m/ρ) of each bonded particle. Zero without a cohesive zone.
 pub fn bonded_length(sim: &Simulation) -> f64 {
-    let p = &sim.particles;
     match &sim.bonds {
-        Some(b) => {
-            p.bodies[PARTICLE].range.clone().filter(|&i| b.is_bonded(i)).fold(0.0, |acc, i| acc + sim.spacing_of(i))
-        }
+        Some(b) => interface_sum(sim, |i| b.is_bonded(i), |_| 1.0),
         None => 0.0,
     }
+}
+
+/// In RZ, the particle's contact area and bonded area now (m²): each particle's spacing swept
+/// round its ring, 2π r_i √(m_i/ρ_i); `None` in plane strain, where the interface is a length
+/// per metre of depth.
+pub fn interface_areas(sim: &Simulation) -> Option<(f64, f64)> {
+    if sim.plan.geometry != crate::sph::plan::Geometry::Axisymmetric {
+        return None;
+    }
+    let ring = |i: usize| 2.0 * std::f64::consts::PI * sim.particles.state.x[i].x;
+    let contact = interface_sum(sim, |i| in_contact(sim, i), ring);
+    let bonded = sim.bonds.as_ref().map_or(0.0, |b| interface_sum(sim, |i| b.is_bonded(i), ring));
+    Some((contact, bonded))
 }
 
 /// What an observable is measured from: a simulation state with its impact measures, energy

@@ -396,3 +396,17 @@ fn verney_shell_stops_at_half_its_inner_radius() {
         expected * 100.0
     );
 }
+
+/// In RZ the interface is an area: two cylinders of radius R = n Δp resting face to face (surface
+/// rows one spacing apart) touch over π R², the first row's rings Σ 2π (k + ½) Δp · Δp = π n² Δp².
+#[test]
+fn rz_contact_area_of_two_cylinders_face_to_face_is_pi_r_squared() {
+    let (n, dp) = (12, 1e-6);
+    let mut plan = common::two_blocks("cu_ofhc", n, 6, 6, 2, dp, Vec2::zeros(), Some(plan::Contact::default()), 1e-9);
+    plan.geometry = Geometry::Axisymmetric;
+    let sim = Simulation::new(plan);
+    let (contact, bonded) = coldspray::study::observables::interface_areas(&sim).expect("RZ has areas");
+    let expected = PI * (n as f64 * dp).powi(2);
+    assert!((contact / expected - 1.0).abs() < 1e-12, "contact area {contact:.6e} against π R² = {expected:.6e}");
+    assert_eq!(bonded, 0.0);
+}
