@@ -36,6 +36,9 @@ pub struct Summary {
     pub end_time_s: f64,
     pub wall_time_s: f64,
     pub threads: usize,
+    /// The unit of every energy in this file: "J/m" (per metre of depth, plane strain) or "J"
+    /// (RZ, where each particle is a whole ring); the `_j_per_m` keys keep their names in both.
+    pub energy_unit: &'static str,
     pub energy: Energy,
     /// Extremes of the solver's invariants over the run (see `sph::integrate`).
     pub invariants: crate::sph::integrate::Invariants,
@@ -72,6 +75,10 @@ pub fn summary(sim: &Simulation, initial: &Energy, wall_time_s: f64, error: Opti
         end_time_s: sim.time_s,
         wall_time_s,
         threads: rayon::current_num_threads(),
+        energy_unit: match sim.plan.geometry {
+            crate::sph::plan::Geometry::PlaneStrain => "J/m",
+            crate::sph::plan::Geometry::Axisymmetric => "J",
+        },
         energy: e,
         invariants: sim.invariants,
         initial_total_energy_j_per_m: initial.total_j_per_m,
