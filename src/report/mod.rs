@@ -203,26 +203,22 @@ pub fn write_case_a(dir: &Path, c: &CaseA, rz: Option<&CaseA>) -> Result<(), Rep
     };
     let frames = every_50_ns(&c.frames);
     let fig = |e: Box<dyn std::error::Error>| ReportError::Other(format!("figure: {e}"));
-    if let Some(rz) = rz {
-        let merged = merged_frames(&frames, &every_50_ns(&rz.frames));
+    let shapes_figure = |stem: &str, frames: &[figures::Frame]| {
         figures::both(
-            &dir.join("shapes_geometries"),
+            &dir.join(stem),
             (1500, 720),
-            |r| figures::shapes(r, &merged, 3.0),
-            |r| figures::shapes(r, &merged, 3.0),
+            |r| figures::shapes(r, frames, 3.0),
+            |r| figures::shapes(r, frames, 3.0),
         )
-        .map_err(fig)?;
+        .map_err(fig)
+    };
+    if let Some(rz) = rz {
+        shapes_figure("shapes_geometries", &merged_frames(&frames, &every_50_ns(&rz.frames)))?;
         let mut df = geometry_table(&c.rows, &rz.rows).map_err(|e| ReportError::Other(e.to_string()))?;
         crate::study::table::write_csv(&mut df, &dir.join("metrics_geometries.csv"), 6)
             .map_err(|e| ReportError::Other(e.to_string()))?;
     }
-    figures::both(
-        &dir.join("shapes"),
-        (1500, 720),
-        |r| figures::shapes(r, &frames, 3.0),
-        |r| figures::shapes(r, &frames, 3.0),
-    )
-    .map_err(fig)?;
+    shapes_figure("shapes", &frames)?;
     let pts = |f: &dyn Fn(&ShapeRow) -> f64| c.rows.iter().map(|r| (r.time_ns, f(r))).collect::<Vec<_>>();
     let d_um = c.plan.diameter_m(PARTICLE) * 1e6;
     let series = [
