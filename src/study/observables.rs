@@ -258,12 +258,20 @@ pub struct State<'a> {
     pub impact: Impact,
     pub energy: diagnostics::Energy,
     pub momentum: Vec2,
+    /// The bar measures, when the particle is a bar.
+    pub bar: Option<Bar>,
 }
 
 impl<'a> State<'a> {
     /// The measures of `sim` now.
     pub fn of(sim: &'a Simulation) -> Self {
-        State { sim, impact: impact(sim), energy: diagnostics::energy(sim), momentum: diagnostics::momentum(sim) }
+        State {
+            sim,
+            impact: impact(sim),
+            energy: diagnostics::energy(sim),
+            momentum: diagnostics::momentum(sim),
+            bar: bar(sim),
+        }
     }
 
     /// Impact speed of the run (m/s, towards the substrate).
@@ -341,22 +349,22 @@ pub static REGISTRY: &[Observable] = &[
     Observable {
         name: "bar_length_m",
         description: "a bar's length (NaN unless the particle is a bar)",
-        measure: |s| bar(s.sim).map_or(f64::NAN, |b| b.length_m),
+        measure: |s| s.bar.map_or(f64::NAN, |b| b.length_m),
     },
     Observable {
         name: "impact_face_diameter_m",
         description: "diameter of a bar's impact face (NaN unless the particle is a bar)",
-        measure: |s| bar(s.sim).map_or(f64::NAN, |b| b.impact_face_diameter_m),
+        measure: |s| s.bar.map_or(f64::NAN, |b| b.impact_face_diameter_m),
     },
     Observable {
         name: "face_centre_plastic_strain",
         description: "plastic strain at the centre of a bar's impact face (NaN unless the particle is a bar)",
-        measure: |s| bar(s.sim).map_or(f64::NAN, |b| b.face_centre_plastic_strain),
+        measure: |s| s.bar.map_or(f64::NAN, |b| b.face_centre_plastic_strain),
     },
     Observable {
         name: "face_centre_temperature_k",
         description: "temperature at the centre of a bar's impact face (NaN unless the particle is a bar and temperature is tracked)",
-        measure: |s| bar(s.sim).and_then(|b| b.face_centre_temperature_k).unwrap_or(f64::NAN),
+        measure: |s| s.bar.and_then(|b| b.face_centre_temperature_k).unwrap_or(f64::NAN),
     },
     Observable {
         name: "particle_centre_y_m",
