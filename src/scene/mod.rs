@@ -164,6 +164,22 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             }
         }
     }
+    if let Some(a) = scene.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()) {
+        let field = "contact.cohesive_zone.activation.measure";
+        match a.measure {
+            plan::ActivationMeasure::Temperature if scene.thermal.is_none() => {
+                return Err(invalid(field, "activation by temperature needs a [thermal] section".into()));
+            }
+            plan::ActivationMeasure::PlasticStrain
+                if materials_in_use
+                    .iter()
+                    .all(|(_, m)| matches!(m.strength, crate::sph::material::Strength::Elastic { .. })) =>
+            {
+                return Err(invalid(field, "activation by plastic strain needs a plastic body".into()));
+            }
+            _ => {}
+        }
+    }
     let t_particle = initial_t("particle.initial_temperature_k", scene.particle.initial_temperature_k, &particle_mat)?;
     let t_substrate = match (substrate_scene, &substrate_mat) {
         (Some(b), Some(m)) => Some(initial_t("substrate.initial_temperature_k", b.initial_temperature_k, m)?),
@@ -313,6 +329,11 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                 sigma0_pa: c.sigma0_pa,
                 delta_c_m: c.delta_c_m,
                 shear_ratio: c.shear_ratio,
+                activation: c.activation.as_ref().map(|a| plan::Activation {
+                    measure: a.measure,
+                    threshold: a.threshold,
+                    ramp: a.ramp,
+                }),
             }),
         }),
         wall: scene.wall.as_ref().map(|_| plan::RigidWall { surface_y_m: 0.0 }),

@@ -303,6 +303,62 @@ pub static PARAMS: &[Param] = &[
         set: |s, v| s.contact.cohesive_zone.as_mut().map(|c| c.shear_ratio = v).is_some(),
     },
     Param {
+        path: "contact.cohesive_zone.activation.threshold",
+        unit: "1 or K",
+        min: 0.0,
+        max: 1e4,
+        description: "activation threshold m0 of the bonds (plastic strain, or temperature in K)",
+        get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).map(|a| a.threshold),
+        set: |s, v| {
+            s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.threshold = v).is_some()
+        },
+    },
+    Param {
+        path: "contact.cohesive_zone.activation.ramp",
+        unit: "1 or K",
+        min: 1e-6,
+        max: 1e4,
+        description: "width of the activation ramp from no to full bond strength (measure's unit)",
+        get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).map(|a| a.ramp),
+        set: |s, v| s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.ramp = v).is_some(),
+    },
+    Param {
+        path: "deposition.separation_speed_m_per_s",
+        unit: "m/s",
+        min: 1e-3,
+        max: 1e3,
+        description: "separation judgement: normal speed of the attached piece above which it leaves (default 2)",
+        get: |s| Some(s.deposition.separation_speed_m_per_s),
+        set: |s, v| {
+            s.deposition.separation_speed_m_per_s = v;
+            true
+        },
+    },
+    Param {
+        path: "deposition.min_bonded_fraction",
+        unit: "1",
+        min: 0.0,
+        max: 1.0,
+        description: "separation judgement: smallest bonded fraction of the contact of a deposit (default 0.05)",
+        get: |s| Some(s.deposition.min_bonded_fraction),
+        set: |s, v| {
+            s.deposition.min_bonded_fraction = v;
+            true
+        },
+    },
+    Param {
+        path: "deposition.cap_factor",
+        unit: "1",
+        min: 1.0,
+        max: 1e3,
+        description: "separation judgement: decision cap in units of D/v + D/c_L + δc/v_s after contact (default 12)",
+        get: |s| Some(s.deposition.cap_factor),
+        set: |s, v| {
+            s.deposition.cap_factor = v;
+            true
+        },
+    },
+    Param {
         path: "deposition.observe_after_contact_s",
         unit: "s",
         min: 1e-10,

@@ -223,6 +223,21 @@ pub struct CohesiveZone {
     /// Mode-mixity weight β (1): shear strength β σ0, pure-slip critical opening δc/β.
     #[serde(default = "default_shear_ratio")]
     pub shear_ratio: f64,
+    /// Bonding by mechanism (`[contact.cohesive_zone.activation]`); absent: every touching pair
+    /// bonds at full strength.
+    pub activation: Option<Activation>,
+}
+
+/// Activation criterion of the bonds (see `sph::plan::Activation`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Activation {
+    /// `plastic_strain` (1) or `temperature` (K, needs `[thermal]`).
+    pub measure: crate::sph::plan::ActivationMeasure,
+    /// Threshold of the measure at which bonds start to gain strength.
+    pub threshold: f64,
+    /// Width of the C¹ ramp from zero to full strength, in the measure's unit.
+    pub ramp: f64,
 }
 
 fn default_shear_ratio() -> f64 {
@@ -233,10 +248,25 @@ fn default_shear_ratio() -> f64 {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Deposition {
-    /// Time after first contact at which the rebound distance is taken (s).
+    /// `separation` (physical units, run until decided; the default) or `rebound_distance`
+    /// (the seed paper's, at a fixed time).
+    #[serde(default)]
+    pub judgement: super::study::Judgement,
+    /// Separation judgement: normal separation speed v_s of the attached piece (m/s).
+    #[serde(default = "default_separation_speed")]
+    pub separation_speed_m_per_s: f64,
+    /// Separation judgement: smallest bonded fraction of the contact for a deposit (1).
+    #[serde(default = "default_min_bonded_fraction")]
+    pub min_bonded_fraction: f64,
+    /// Separation judgement: cap of the decision time in units of D/v + D/c_L + δc/v_s (1).
+    #[serde(default = "default_cap_factor")]
+    pub cap_factor: f64,
+    /// Rebound-distance judgement: time after first contact at which the rebound distance is
+    /// taken (s).
     #[serde(default = "default_observe")]
     pub observe_after_contact_s: f64,
-    /// Rebound distance above which the particle has rebounded, in lattice spacings.
+    /// Rebound-distance judgement: rebound distance above which the particle has rebounded, in
+    /// lattice spacings.
     #[serde(default = "default_threshold")]
     pub rebound_threshold_spacings: f64,
     /// Stop a run once a rebound is decided.
@@ -250,12 +280,28 @@ pub struct Deposition {
 impl Default for Deposition {
     fn default() -> Self {
         Deposition {
+            judgement: Default::default(),
+            separation_speed_m_per_s: default_separation_speed(),
+            min_bonded_fraction: default_min_bonded_fraction(),
+            cap_factor: default_cap_factor(),
             observe_after_contact_s: default_observe(),
             rebound_threshold_spacings: default_threshold(),
             early_stop: true,
             skip_free_flight: true,
         }
     }
+}
+
+fn default_separation_speed() -> f64 {
+    2.0
+}
+
+fn default_min_bonded_fraction() -> f64 {
+    0.05
+}
+
+fn default_cap_factor() -> f64 {
+    12.0
 }
 
 /// Deposition-window search settings.

@@ -23,17 +23,59 @@ pub const PARTICLE: usize = 0;
 /// Index of the substrate body in a study's plan.
 pub const SUBSTRATE: usize = 1;
 
+/// Which deposition judgement an impact is given (see `study::impact`).
+#[derive(Clone, Copy, Debug, Default, Serialize, serde::Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Judgement {
+    /// In physical units on the attached piece, run until decided (`study::separation`).
+    #[default]
+    Separation,
+    /// The seed paper's: the rebound distance against a threshold in lattice spacings at a fixed
+    /// time after contact (`study::impact`).
+    ReboundDistance,
+}
+
 /// How an impact is judged (the scene's `[deposition]` section; see `study::impact`).
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Criteria {
-    /// Time after first contact at which the rebound distance is taken (s).
+    /// Which judgement decides the outcome.
+    pub judgement: Judgement,
+    /// Seed's judgement: time after first contact at which the rebound distance is taken (s).
     pub observe_after_contact_s: f64,
-    /// Rebound distance above which the particle counts as rebounded, in lattice spacings.
+    /// Seed's judgement: rebound distance above which the particle counts as rebounded, in
+    /// lattice spacings.
     pub threshold_spacings: f64,
+    /// Separation judgement: its speed, bonded fraction and cap.
+    pub separation: crate::study::separation::Settings,
     /// Stop as soon as a rebound is decided.
     pub early_stop: bool,
     /// Skip the free flight before contact exactly.
     pub skip_free_flight: bool,
+}
+
+impl Criteria {
+    /// The criteria a `[deposition]` section gives.
+    pub fn of(d: &raw::Deposition) -> Self {
+        Criteria {
+            judgement: d.judgement,
+            observe_after_contact_s: d.observe_after_contact_s,
+            threshold_spacings: d.rebound_threshold_spacings,
+            separation: crate::study::separation::Settings {
+                speed_m_per_s: d.separation_speed_m_per_s,
+                min_bonded_fraction: d.min_bonded_fraction,
+                cap_factor: d.cap_factor,
+            },
+            early_stop: d.early_stop,
+            skip_free_flight: d.skip_free_flight,
+        }
+    }
+}
+
+impl Default for Criteria {
+    /// The criteria of a scene without a `[deposition]` section.
+    fn default() -> Self {
+        Criteria::of(&raw::Deposition::default())
+    }
 }
 
 /// The window search (the scene's `[window]` section; see `study::window`).
@@ -88,12 +130,7 @@ impl Study {
             path: path.to_path_buf(),
             data_dir: data_dir.to_path_buf(),
             plan,
-            criteria: Criteria {
-                observe_after_contact_s: d.observe_after_contact_s,
-                threshold_spacings: d.rebound_threshold_spacings,
-                early_stop: d.early_stop,
-                skip_free_flight: d.skip_free_flight,
-            },
+            criteria: Criteria::of(d),
             window: WindowSettings {
                 from_m_per_s: w.from_m_per_s,
                 to_m_per_s: w.to_m_per_s,

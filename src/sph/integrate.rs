@@ -41,7 +41,7 @@ use super::kernel::CubicSpline;
 use super::material::Strength;
 use super::neighbours::Neighbours;
 use super::passes::{self, Counters, Rates, Workspace};
-use super::plan::Plan;
+use super::plan::{ActivationMeasure, CohesiveZone, Plan};
 use super::tensor::Vec2;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -222,7 +222,7 @@ impl Simulation {
         let mut sim = Simulation {
             kernel,
             neighbours: Neighbours::default(),
-            bonds: plan.contact.and_then(|c| c.cohesive_zone).map(|_| Bonds::new(n)),
+            bonds: plan.contact.and_then(|c| c.cohesive_zone).map(|z| Bonds::gated(n, z.activation)),
             counters: Counters::default(),
             ledger: EnergyLedger::default(),
             invariants: Invariants::default(),
@@ -273,6 +273,20 @@ impl Simulation {
         let wall =
             self.plan.wall.as_ref().map_or(0.0, |w| super::contact::wall::stored_energy(w, &self.particles, ring));
         pairs + wall
+    }
+
+    /// The mass of the pair sums per particle: m in plane strain (kg/m), the areal mass
+    /// μ = m/(2π r) in RZ (kg/m).
+    pub fn areal_mass(&self) -> Vec<f64> {
+        let p = &self.particles;
+        match self.plan.geometry {
+            super::plan::Geometry::PlaneStrain => p.m.clone(),
+            super::plan::Geometry::Axisymmetric => {
+                let mut mu = vec![0.0; p.len()];
+                super::terms::hoop::areal_mass(&p.m, &p.state.x, &mut mu);
+                mu
+            }
+        }
     }
 
     /// Current spacing of particle `i`, √(m_i/ρ_i) with the areal mass in RZ (m): the side of the
@@ -351,6 +365,9 @@ impl Simulation {
         self.saved.copy_from(&self.particles.state);
         if let (Some(bonds), Some(k)) = (self.bonds.as_mut(), self.ws.contact.as_ref()) {
             bonds.form(&self.neighbours.cross, &self.saved.x, &k.spacing_m);
+            if let Some(zone) = self.plan.contact.and_then(|c| c.cohesive_zone) {
+                bonds.activate(&zone, &self.saved.x, activation_measure(&zone, &self.saved));
+            }
         }
         passes::evaluate(
             &self.plan,
@@ -384,6 +401,7 @@ impl Simulation {
         self.advance(dt);
         if let (Some(bonds), Some(zone)) = (self.bonds.as_mut(), self.plan.contact.and_then(|c| c.cohesive_zone)) {
             bonds.commit(&zone, &self.particles.state.x);
+            bonds.activate(&zone, &self.particles.state.x, activation_measure(&zone, &self.particles.state));
         }
 
         let m = &self.particles.m;
@@ -780,5 +798,13 @@ impl Simulation {
                 reason,
             }),
         }
+    }
+}
+
+/// The per-particle field a cohesive zone's activation criterion reads (`None` without one).
+fn activation_measure<'a>(zone: &CohesiveZone, state: &'a State) -> Option<&'a [f64]> {
+    match zone.activation?.measure {
+        ActivationMeasure::PlasticStrain => state.eps_p.as_deref(),
+        ActivationMeasure::Temperature => state.temperature.as_deref(),
     }
 }

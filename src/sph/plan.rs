@@ -134,6 +134,46 @@ pub struct CohesiveZone {
     /// Mode-mixity weight β of the effective opening δ_eff = √(⟨δ_n⟩² + β² δ_t²) (Camacho &
     /// Ortiz 1996): the shear strength is β σ0 and a pure slip breaks the bond at δc/β.
     pub shear_ratio: f64,
+    /// Bonding by mechanism: bonds form dormant and gain strength only where the interface has
+    /// met this criterion; `None`: every touching pair bonds at full strength (the seed's rule).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub activation: Option<Activation>,
+}
+
+/// What an interface must undergo before it bonds (see `contact::cohesive_zone`,
+/// `Bonds::activate`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ActivationMeasure {
+    /// Equivalent plastic strain ε_p (1), the mean of the bond's two particles: new, oxide-free
+    /// surface is made by plastic stretching of the interface (the film break-up reading of
+    /// bonding; Grujicic et al. 2004, Assadi et al. 2003 for the strain at the interface).
+    PlasticStrain,
+    /// Temperature T (K), the mean of the bond's two particles: the interface heating that comes
+    /// with adiabatic shear instability (Assadi et al. 2003; Grujicic et al. 2004).
+    Temperature,
+}
+
+/// Activation criterion of the bonds: measure m of the pair, threshold m0 and ramp width Δm.
+/// ```text
+/// strength(m) = S((m − m0)/Δm),   S(u) = 0 for u ≤ 0,  3u² − 2u³ on 0 < u < 1,  1 for u ≥ 1
+/// ```
+/// a C¹ ramp, so that a calibration cost built on the outcome moves continuously with m0.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Activation {
+    pub measure: ActivationMeasure,
+    /// Threshold m0 (1 for plastic strain, K for temperature).
+    pub threshold: f64,
+    /// Ramp width Δm (same unit as the threshold, > 0).
+    pub ramp: f64,
+}
+
+impl Activation {
+    /// Strength fraction (0..1) of a bond whose pair measure is `m`.
+    pub fn strength(&self, m: f64) -> f64 {
+        let u = ((m - self.threshold) / self.ramp).clamp(0.0, 1.0);
+        u * u * (3.0 - 2.0 * u)
+    }
 }
 
 /// A rigid, flat, frictionless wall: the plane y = `surface_y_m` (z in RZ), bodies above it (see

@@ -1,4 +1,9 @@
-//! One impact run judged for deposition, as the seed paper does it.
+//! One impact run judged for deposition.
+//!
+//! Two judgements (`[deposition] judgement`): `separation`, the default, decides in physical
+//! units on the attached piece and runs until decided (`study::separation`, where the why is);
+//! `rebound_distance` is the seed paper's, described here and kept to reproduce it. Both report
+//! the rebound distance; the separation judgement adds its budget (A_sim, R_sim).
 //!
 //! Rebound distance (Manap et al. 2011): the mean distance between the particle's contact surface
 //! and the substrate, a stated time after the impact; zero means deposited. Here:
@@ -16,7 +21,9 @@
 //!   condition is ours: a splat bonded at its centre whose rim has curled up has a mean gap of a
 //!   spacing or two (seen at 300–600 m/s with a strong cohesive zone), yet it sticks.
 //!
-//! Two shortcuts, both optional and both tested to leave the outcome unchanged: the free flight
+//! Two shortcuts of the seed's judgement, both optional and both tested to leave the outcome
+//! unchanged (under the separation judgement the free flight is coasted the same way, and
+//! `early_stop = false` runs to the cap and decides there): the free flight
 //! before contact is skipped exactly (`Simulation::coast`), and a run stops early once a rebound is
 //! decided: no active bond left, no cross-body pair within the contact range (no force or heat
 //! passes between the bodies any more), the particle's centre of mass moving up (away from the substrate,
@@ -31,7 +38,8 @@ use crate::sph::{Plan, Simulation, SimulationError};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-pub use crate::scene::study::Criteria;
+use super::separation::{Budget, CHECK_EVERY, Tracker, Verdict};
+pub use crate::scene::study::{Criteria, Judgement};
 
 /// Deposited or rebounded.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
@@ -39,6 +47,8 @@ pub use crate::scene::study::Criteria;
 pub enum Outcome {
     Deposited,
     Rebounded,
+    /// Separation judgement only: neither decided by the cap.
+    Undecided,
 }
 
 impl Outcome {
@@ -47,6 +57,7 @@ impl Outcome {
         match self {
             Outcome::Deposited => "deposited",
             Outcome::Rebounded => "rebounded",
+            Outcome::Undecided => "undecided",
         }
     }
 }
@@ -82,6 +93,10 @@ pub struct ImpactResult {
     /// RZ only: bonded area over contact area (`None` also when nothing is in contact).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bonded_fraction: Option<f64>,
+    /// Separation judgement only: the separation budget and the state the outcome was decided
+    /// on (see `study::separation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub separation: Option<Budget>,
     pub bonds: Option<BondCounts>,
     pub flattening_ratio: f64,
     pub height_ratio: f64,
@@ -206,30 +221,54 @@ pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulatio
     }
     let mut stopped_early = false;
     let mut extrapolated = None;
+    let mut tracker: Option<Tracker> = None;
+    let mut verdict = Verdict::Open;
     loop {
         let seen = surface.update(&sim);
-        if let Some(tc) = surface.contact_time_s
-            && sim.time_s >= tc + criteria.observe_after_contact_s
-        {
-            break;
+        match criteria.judgement {
+            Judgement::ReboundDistance => {
+                if let Some(tc) = surface.contact_time_s
+                    && sim.time_s >= tc + criteria.observe_after_contact_s
+                {
+                    break;
+                }
+                if criteria.early_stop && surface.contact_time_s.is_some() && !seen.interacting && sim.step % 10 == 0 {
+                    let bonded = sim.bonds.as_ref().is_some_and(|b| b.counts.active > 0);
+                    let (_, v_p) = diagnostics::body_centre(&sim, PARTICLE);
+                    // The substrate's bottom is fixed, so the lab frame is its rest frame.
+                    let separating = v_p.y;
+                    if !bonded && separating > 0.0 {
+                        let d = surface.rebound_distance(&sim);
+                        if d > threshold {
+                            let t_obs = surface.contact_time_s.unwrap() + criteria.observe_after_contact_s;
+                            extrapolated = Some(d + separating * (t_obs - sim.time_s).max(0.0));
+                            stopped_early = true;
+                            break;
+                        }
+                    }
+                }
+            }
+            Judgement::Separation => {
+                if let Some(tc) = surface.contact_time_s {
+                    let t = tracker.get_or_insert_with(|| {
+                        let t = Tracker::new(&sim, criteria.separation, tc);
+                        // The cap, not the scene's end time, bounds a judged run.
+                        sim.plan.time.end_time_s = sim.plan.time.end_time_s.max(tc + t.cap_s());
+                        t
+                    });
+                    let at_cap = sim.time_s - tc >= t.cap_s() * (1.0 - 1e-12);
+                    if sim.step % CHECK_EVERY == 0 || at_cap || sim.finished() {
+                        verdict = t.check(&sim);
+                        if verdict != Verdict::Open && (criteria.early_stop || at_cap) {
+                            stopped_early = !at_cap;
+                            break;
+                        }
+                    }
+                }
+            }
         }
         if sim.finished() {
             break;
-        }
-        if criteria.early_stop && surface.contact_time_s.is_some() && !seen.interacting && sim.step % 10 == 0 {
-            let bonded = sim.bonds.as_ref().is_some_and(|b| b.counts.active > 0);
-            let (_, v_p) = diagnostics::body_centre(&sim, PARTICLE);
-            // The substrate's bottom is fixed, so the lab frame is its rest frame.
-            let separating = v_p.y;
-            if !bonded && separating > 0.0 {
-                let d = surface.rebound_distance(&sim);
-                if d > threshold {
-                    let t_obs = surface.contact_time_s.unwrap() + criteria.observe_after_contact_s;
-                    extrapolated = Some(d + separating * (t_obs - sim.time_s).max(0.0));
-                    stopped_early = true;
-                    break;
-                }
-            }
         }
         sim.step()?;
     }
@@ -244,9 +283,18 @@ pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulatio
     let interface_max_plastic_strain =
         p.state.eps_p.as_ref().map_or(0.0, |e| surface_ids.iter().map(|&i| e[i]).fold(0.0, f64::max));
     let (_, v_p) = diagnostics::body_centre(&sim, PARTICLE);
+    let outcome = match criteria.judgement {
+        Judgement::ReboundDistance if rebound > threshold && bonded_length_m == 0.0 => Outcome::Rebounded,
+        Judgement::ReboundDistance => Outcome::Deposited,
+        Judgement::Separation => match verdict {
+            Verdict::Rebounded => Outcome::Rebounded,
+            Verdict::Deposited => Outcome::Deposited,
+            Verdict::Undecided | Verdict::Open => Outcome::Undecided,
+        },
+    };
     let result = ImpactResult {
         speed_m_per_s: speed,
-        outcome: if rebound > threshold && bonded_length_m == 0.0 { Outcome::Rebounded } else { Outcome::Deposited },
+        outcome,
         rebound_distance_m: rebound,
         rebound_distance_extrapolated: extrapolated.is_some(),
         rebound_threshold_m: threshold,
@@ -258,6 +306,7 @@ pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulatio
         contact_area_m2: areas.map(|a| a.0),
         bonded_area_m2: areas.map(|a| a.1),
         bonded_fraction: areas.filter(|a| a.0 > 0.0).map(|a| a.1 / a.0),
+        separation: tracker.as_ref().map(Tracker::budget),
         bonds: sim.bonds.as_ref().map(|b| b.counts),
         flattening_ratio: obs.flattening_ratio,
         height_ratio: obs.height_ratio,

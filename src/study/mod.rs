@@ -8,6 +8,7 @@ pub mod impact;
 pub mod observables;
 pub mod profile;
 pub mod reference;
+pub mod separation;
 pub mod shortcuts;
 pub mod stress;
 pub mod table;

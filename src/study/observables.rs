@@ -251,6 +251,18 @@ pub fn interface_areas(sim: &Simulation) -> Option<(f64, f64)> {
     Some((contact, bonded))
 }
 
+/// The interface of the particles of the particle body that `keep` selects: (contact, bonded),
+/// lengths in the meridional plane (m) in plane strain, areas swept round the axis (m²) in RZ. A
+/// particle counts in the contact when it is in contact or holds an active bond (a bond can hold
+/// a particle a little beyond the contact range).
+pub fn interface_of(sim: &Simulation, keep: &[bool]) -> (f64, f64) {
+    let rz = sim.plan.geometry == crate::sph::plan::Geometry::Axisymmetric;
+    let weight = |i: usize| if rz { 2.0 * std::f64::consts::PI * sim.particles.state.x[i].x } else { 1.0 };
+    let bonded = |i: usize| sim.bonds.as_ref().is_some_and(|b| b.is_bonded(i));
+    let contact = interface_sum(sim, |i| keep[i] && (bonded(i) || in_contact(sim, i)), weight);
+    (contact, interface_sum(sim, |i| keep[i] && bonded(i), weight))
+}
+
 /// What an observable is measured from: a simulation state with its impact measures, energy
 /// budget and momentum, each computed once for every observable of the row.
 pub struct State<'a> {

@@ -10,11 +10,12 @@ pub fn float_column<T>(name: &str, rows: &[T], f: impl Fn(&T) -> f64) -> Column 
     Column::new(name.into(), rows.iter().map(f).collect::<Vec<f64>>())
 }
 
-/// One row per impact result; column names carry units.
+/// One row per impact result; column names carry units. Results of the separation judgement
+/// add its budget (`study::separation::Budget`; energies J/m in plane strain, J in RZ).
 pub fn impacts(results: &[ImpactResult]) -> PolarsResult<DataFrame> {
     let f = |g: fn(&ImpactResult) -> f64| results.iter().map(g).collect::<Vec<f64>>();
     let outcome: Vec<&str> = results.iter().map(|r| r.outcome.name()).collect();
-    DataFrame::new_infer_height(vec![
+    let mut columns = vec![
         Column::new("speed_m_per_s".into(), f(|r| r.speed_m_per_s)),
         Column::new("outcome".into(), outcome),
         Column::new("rebound_distance_m".into(), f(|r| r.rebound_distance_m)),
@@ -37,7 +38,31 @@ pub fn impacts(results: &[ImpactResult]) -> PolarsResult<DataFrame> {
         Column::new("particles".into(), results.iter().map(|r| r.particles as u64).collect::<Vec<u64>>()),
         Column::new("steps".into(), results.iter().map(|r| r.steps).collect::<Vec<u64>>()),
         Column::new("wall_time_s".into(), f(|r| r.wall_time_s)),
-    ])
+    ];
+    if results.iter().any(|r| r.separation.is_some()) {
+        let g = |name: &str, get: fn(&crate::study::separation::Budget) -> f64| {
+            Column::new(
+                name.into(),
+                results.iter().map(|r| r.separation.as_ref().map(get)).collect::<Vec<Option<f64>>>(),
+            )
+        };
+        columns.extend([
+            g("adhesion_energy_j_per_m", |b| b.adhesion_energy_j_per_m),
+            g("rebound_energy_j_per_m", |b| b.rebound_energy_j_per_m),
+            g("intact_capacity_j_per_m", |b| b.intact_capacity_j_per_m),
+            g("normal_velocity_m_per_s", |b| b.normal_velocity_m_per_s),
+            g("bonded_fraction", |b| b.bonded_fraction),
+            g("intact_bonds", |b| b.intact_bonds as f64),
+            Column::new(
+                "decided_after_contact_s".into(),
+                results
+                    .iter()
+                    .map(|r| r.separation.as_ref().and_then(|b| b.decided_after_contact_s))
+                    .collect::<Vec<Option<f64>>>(),
+            ),
+        ]);
+    }
+    DataFrame::new_infer_height(columns)
 }
 
 /// One row per case of a trend study.

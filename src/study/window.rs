@@ -113,7 +113,8 @@ pub fn search<E: Send>(
     let speeds: Vec<f64> = (0..n).map(|k| settings.from_m_per_s + step * k as f64).collect();
     let scan: Vec<ImpactResult> = speeds.par_iter().map(|&v| eval(v)).collect::<Result<_, E>>()?;
     let mut notes = Vec::new();
-    let first_deposit = scan.iter().position(|r| r.outcome == Outcome::Deposited);
+    let deposits = |r: &ImpactResult| r.outcome == Outcome::Deposited;
+    let first_deposit = scan.iter().position(deposits);
     let (mut cr_bracket, mut max_bracket) = (None, None);
     match first_deposit {
         None => notes.push(format!(
@@ -124,15 +125,15 @@ pub fn search<E: Send>(
         Some(k) => cr_bracket = Some((scan[k - 1].clone(), scan[k].clone())),
     }
     if let Some(k) = first_deposit {
-        match scan[k..].iter().position(|r| r.outcome == Outcome::Rebounded) {
+        match scan[k..].iter().position(|r| !deposits(r)) {
             None => notes.push(format!(
                 "the highest speed searched ({:.0} m/s) deposits: v_max lies above the range",
                 speeds[n - 1]
             )),
             Some(m) => max_bracket = Some((scan[k + m - 1].clone(), scan[k + m].clone())),
         }
-        if let Some(m) = scan[k..].iter().position(|r| r.outcome == Outcome::Rebounded)
-            && scan[k + m..].iter().any(|r| r.outcome == Outcome::Deposited)
+        if let Some(m) = scan[k..].iter().position(|r| !deposits(r))
+            && scan[k + m..].iter().any(deposits)
         {
             notes.push("outcomes change more than twice over the scan: the first window is reported".into());
         }
@@ -144,7 +145,7 @@ pub fn search<E: Send>(
         while hi.speed_m_per_s - lo.speed_m_per_s > 2.0 * tol {
             let mid = eval(0.5 * (lo.speed_m_per_s + hi.speed_m_per_s))?;
             runs.push(mid.clone());
-            if mid.outcome == lo.outcome { lo = mid } else { hi = mid }
+            if deposits(&mid) == deposits(&lo) { lo = mid } else { hi = mid }
         }
         Ok((Some(0.5 * (lo.speed_m_per_s + hi.speed_m_per_s)), runs))
     };
@@ -153,6 +154,17 @@ pub fn search<E: Send>(
     let (v_max, max_runs) = max?;
     let mut evaluations: Vec<ImpactResult> = scan.into_iter().chain(cr_runs).chain(max_runs).collect();
     evaluations.sort_by(|a, b| a.speed_m_per_s.total_cmp(&b.speed_m_per_s));
+    let undecided: Vec<String> = evaluations
+        .iter()
+        .filter(|r| r.outcome == Outcome::Undecided)
+        .map(|r| format!("{:.1}", r.speed_m_per_s))
+        .collect();
+    if !undecided.is_empty() {
+        notes.push(format!(
+            "undecided at the decision cap (counted as not deposited when bracketing): {} m/s",
+            undecided.join(", ")
+        ));
+    }
     Ok(Window {
         v_cr_m_per_s: v_cr,
         v_max_m_per_s: v_max,
@@ -169,10 +181,24 @@ pub fn search<E: Send>(
 /// lattice spacing at the default threshold of a quarter spacing). A bond-held splat whose rim gap exceeds the threshold thus still lies on the
 /// deposit side, and its margin shrinks with the bonded length as the end of the window nears
 /// (a margin of exactly zero there would pin the interpolated end to a bisection point).
+///
+/// Under the separation judgement the margin is the separation budget's balance instead,
+/// (R_sim − A_sim)/(R_sim + A_sim): rebound energy against adhesion energy, the A−R model's
+/// criterion read off the run, in [−1, 1], floored at 0 for a rebound and capped at 0 for a
+/// deposit (an undecided run keeps its sign).
 pub fn margin(r: &ImpactResult) -> f64 {
+    if let Some(b) = &r.separation {
+        let (a, rebound) = (b.adhesion_energy_j_per_m, b.rebound_energy_j_per_m);
+        let m = if a + rebound > 0.0 { (rebound - a) / (rebound + a) } else { 0.0 };
+        return match r.outcome {
+            Outcome::Rebounded => m.max(0.0),
+            Outcome::Deposited => m.min(0.0),
+            Outcome::Undecided => m,
+        };
+    }
     let m = r.rebound_distance_m / r.rebound_threshold_m - 1.0;
     match r.outcome {
-        Outcome::Rebounded => m,
+        Outcome::Rebounded | Outcome::Undecided => m,
         Outcome::Deposited => m.min(0.0) - r.bonded_length_m / (4.0 * r.rebound_threshold_m),
     }
 }

@@ -121,11 +121,17 @@ fn halton_design_points() {
 /// 2.0e-7 m at 7e7, 1e8, 1.4e8), and at 800 m/s it hardly moves (2.9–3.1e-6 m from 2e7 to
 /// 1.4e8 Pa). On the old contact the test used σ0 = 1.4e8 with targets at 500 and 800 m/s; there
 /// the fit now stops at 4.7e7 Pa (cost 1.9e-3): the recovery depends on the physics it runs on.
+/// Judged by the seed's rebound-distance rule (100 ns after contact), the quantity measured.
 #[test]
 fn recovers_cohesive_strength_from_rebound_distances() {
     let study = std::fs::read_to_string(common::root("studies/al-steel-window-strong-adhesion.toml"))
         .unwrap()
-        .replace("particles_per_diameter = 16", "particles_per_diameter = 8");
+        .replace("particles_per_diameter = 16", "particles_per_diameter = 8")
+        .replace("[deposition]\n", "[deposition]\njudgement = \"rebound_distance\"\n");
+    assert!(
+        study.contains("judgement = \"rebound_distance\""),
+        "the seed's judgement, whose rebound distance is the target"
+    );
     let text = format!(
         "{study}\n[calibration]\nmax_iterations = 10\n\n[[calibration.parameters]]\npath = \"contact.cohesive_zone.sigma0_pa\"\nmin = 1.5e7\nmax = 5e7\nlog = true\nstart = 1.8e7\n\n\
          [[calibration.targets]]\nspeed_m_per_s = 500\nobservable = \"rebound_distance_m\"\nvalue = 1.0\nsource = \"synthetic\"\n"

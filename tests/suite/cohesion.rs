@@ -4,12 +4,12 @@
 use super::common;
 use coldspray::sph::contact::cohesive_zone::{Bonds, Fields, Secant};
 use coldspray::sph::neighbours::Neighbours;
-use coldspray::sph::plan::{CohesiveZone, Contact};
+use coldspray::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Contact};
 use coldspray::sph::tensor::Vec2;
 use coldspray::sph::{Simulation, diagnostics};
 use coldspray::study::observables;
 
-const ZONE: CohesiveZone = CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0 };
+const ZONE: CohesiveZone = CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0, activation: None };
 
 /// Two particles one spacing apart, bonded; returns (positions, masses, densities, bonds).
 fn bonded_pair(dp: f64) -> (Vec<Vec2>, [f64; 2], [f64; 2], Bonds) {
@@ -162,4 +162,100 @@ fn without_cohesive_zone_there_is_no_bond_state() {
     let sim = common::run_steps(plan, 3);
     assert!(sim.bonds.is_some());
     assert_eq!(sim.counters.passes["cohesive_zone"], 6);
+}
+
+/// The activation ramp: zero up to the threshold, one from threshold + ramp, one half midway,
+/// and C¹ at both ends (one-sided slopes below 1e-6 of the mean slope 1/Δm within 1e-6 Δm).
+#[test]
+fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
+    let a = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 0.4, ramp: 0.2 };
+    assert_eq!(a.strength(0.0), 0.0);
+    assert_eq!(a.strength(0.4), 0.0);
+    assert!((a.strength(0.5) - 0.5).abs() < 1e-12);
+    assert_eq!(a.strength(0.6), 1.0);
+    assert_eq!(a.strength(5.0), 1.0);
+    let h = 1e-6 * a.ramp;
+    for end in [0.4, 0.6] {
+        for side in [-1.0, 1.0] {
+            let slope = (a.strength(end + side * h) - a.strength(end)) / (side * h);
+            assert!(slope.abs() < 1e-5 / a.ramp, "slope {slope} at {end} from side {side}");
+        }
+    }
+    let mut last = 0.0;
+    for k in 0..=100 {
+        let s = a.strength(0.35 + 0.3 * k as f64 / 100.0);
+        assert!(s >= last, "monotone");
+        last = s;
+    }
+}
+
+/// A gated bond: dormant, it carries nothing and its opening costs no work; raising the measure
+/// while it is open leaves it dormant; once closed, the measure midway up the ramp gives it half
+/// strength; pulled to failure from there it costs half of the law's work from its history
+/// (λ_max = 0.2: secant 0.1 + plateau 0.8) = 0.45 σ0 ℓ δc, to round-off.
+#[test]
+fn gated_bond_gains_strength_only_while_closed_and_its_work_scales_with_it() {
+    let dp = 1e-6;
+    let activation = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5 };
+    let zone = CohesiveZone { activation: Some(activation), ..ZONE };
+    let rho = 2700.0;
+    let mut x = vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)];
+    let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
+    let mut bonds = Bonds::gated(2, Some(activation));
+    bonds.form(&cross, &x, &[dp; 2]);
+    bonds.activate(&zone, &x, Some(&[0.0, 0.0]));
+    assert_eq!((bonds.counts.formed, bonds.counts.active), (1, 0), "formed dormant");
+    assert!(!bonds.is_bonded(0));
+    let (m, rho) = ([rho * dp * dp; 2], [rho; 2]);
+    let dt = 1e-10;
+    let mut work = 0.0;
+    let step = |x: &mut Vec<Vec2>, bonds: &mut Bonds, work: &mut f64, ds: f64, measure: f64| {
+        let v = [Vec2::new(0.0, ds / dt), Vec2::zeros()];
+        let mut dv = vec![Vec2::zeros(); 2];
+        let x_start = x.clone();
+        let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
+        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre };
+        *work -= bonds.accumulate(&zone, &f, Some(&Secant { dt, x_start: &x_start }), &mut dv, &[false; 2]) * dt;
+        *x = x.iter().zip(&v).map(|(x, v)| x + v * dt).collect();
+        bonds.commit(&zone, x);
+        bonds.activate(&zone, x, Some(&[measure, measure]));
+    };
+    step(&mut x, &mut bonds, &mut work, 2e-9, 0.0);
+    step(&mut x, &mut bonds, &mut work, 0.0, 5.0);
+    assert_eq!(work, 0.0, "a dormant bond costs nothing to open");
+    assert_eq!(bonds.bonds[0].strength, 0.0, "an open bond does not activate");
+    step(&mut x, &mut bonds, &mut work, -2e-9, 1.25);
+    assert!((bonds.bonds[0].strength - 0.5).abs() < 1e-12, "closed at mid-ramp: {}", bonds.bonds[0].strength);
+    assert_eq!(bonds.counts.active, 1);
+    assert!(bonds.is_bonded(0) && bonds.is_bonded(1));
+    for ds in [1e-9, 3e-9, 0.5e-9, 4e-9, 2e-8] {
+        step(&mut x, &mut bonds, &mut work, ds, 1.25);
+    }
+    let expected = 0.5 * 0.9 * ZONE.sigma0_pa * dp * ZONE.delta_c_m;
+    assert!((work - expected).abs() < 1e-9 * expected, "work {work:e} J/m against {expected:e}");
+    assert_eq!((bonds.counts.broken, bonds.counts.active), (1, 0));
+}
+
+/// A scene that gates bonds on temperature without tracking it is refused, naming the field.
+#[test]
+fn activation_by_temperature_needs_the_thermal_model() {
+    let text = std::fs::read_to_string(common::root("studies/al-steel-window.toml")).unwrap();
+    let text = text.replace("[thermal]\ntaylor_quinney = 0.9\nconduction = true\n", "");
+    assert!(!text.contains("[thermal]"));
+    let path = std::env::temp_dir().join(format!("coldspray-activation-{}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let err = coldspray::scene::Study::load(
+        &path,
+        &[
+            "contact.cohesive_zone.activation.measure=\"temperature\"".into(),
+            "contact.cohesive_zone.activation.threshold=500".into(),
+            "contact.cohesive_zone.activation.ramp=50".into(),
+        ],
+        &coldspray::scene::materials::default_data_dir(),
+    )
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
+    std::fs::remove_file(&path).ok();
+    assert!(err.contains("contact.cohesive_zone.activation.measure") && err.contains("[thermal]"), "{err}");
 }

@@ -75,10 +75,12 @@ fn equal_elastic_bars_exchange_velocities() {
         p.y += dp;
     }
     let criteria = Criteria {
+        judgement: impact::Judgement::ReboundDistance,
         observe_after_contact_s: 25e-9,
         threshold_spacings: 0.25,
         early_stop: false,
         skip_free_flight: true,
+        ..Criteria::default()
     };
     let r = impact::run(plan, &criteria).unwrap();
     eprintln!("equal bars: restitution {:.3}, outcome {:?}", r.restitution, r.outcome);

@@ -21,10 +21,12 @@ fn al_on_steel(cells: u32, speed: f64) -> coldspray::sph::Simulation {
         &[&format!("resolution.particles_per_diameter={cells}"), &format!("particle.velocity_m_per_s={speed}")],
     );
     let criteria = Criteria {
+        judgement: impact::Judgement::ReboundDistance,
         observe_after_contact_s: 100e-9,
         threshold_spacings: 0.25,
         early_stop: true,
         skip_free_flight: true,
+        ..Criteria::default()
     };
     let (sim, _) = impact::run_with_simulation(plan, &criteria).unwrap_or_else(|e| panic!("{cells} cells: {e}"));
     sim
@@ -84,10 +86,12 @@ fn restitution_converges_with_resolution() {
 #[test]
 fn restitution_is_insensitive_to_the_artificial_stress() {
     let criteria = Criteria {
+        judgement: impact::Judgement::ReboundDistance,
         observe_after_contact_s: 100e-9,
         threshold_spacings: 0.25,
         early_stop: true,
         skip_free_flight: true,
+        ..Criteria::default()
     };
     let restitution = |eps: &str| {
         let plan = common::plan(

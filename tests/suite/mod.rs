@@ -9,6 +9,7 @@ mod converge;
 mod fuzz;
 mod impact;
 mod invariants;
+mod judgement;
 mod kernel;
 mod material;
 mod neighbours;

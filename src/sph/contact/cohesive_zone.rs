@@ -35,7 +35,7 @@
 //! is kept in the energy budget (`adhesion_work`).
 
 use crate::sph::neighbours::PairList;
-use crate::sph::plan::CohesiveZone;
+use crate::sph::plan::{Activation, CohesiveZone};
 use crate::sph::tensor::Vec2;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
@@ -51,6 +51,9 @@ pub struct Bond {
     pub closest_m: f64,
     /// Largest normalised effective opening λ reached so far (damage history, 0..1).
     pub lambda_max: f64,
+    /// Fraction of σ0 this bond carries (1 without an activation criterion; see
+    /// [`Bonds::activate`]): 0 while dormant, growing monotonically while the bond is closed.
+    pub strength: f64,
     pub broken: bool,
 }
 
@@ -105,8 +108,12 @@ pub fn work_over_sigma0_delta_c(a: f64, b: f64, max: f64) -> f64 {
 /// Counts of bond events, for summaries.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct BondCounts {
+    /// Bonds formed (pairs that touched), dormant ones included.
     pub formed: u64,
+    /// Bonds broken for good.
     pub broken: u64,
+    /// Unbroken bonds that carry traction (strength > 0); without an activation criterion every
+    /// unbroken bond.
     pub active: u64,
 }
 
@@ -115,8 +122,10 @@ pub struct BondCounts {
 pub struct Bonds {
     pub bonds: Vec<Bond>,
     known: HashSet<(u32, u32)>,
-    /// Active (unbroken) bonds per particle.
+    /// Active bonds per particle (unbroken, strength > 0).
     pub count: Vec<u32>,
+    /// The activation criterion; `None`: every bond carries σ0 from its formation.
+    activation: Option<Activation>,
     pub counts: BondCounts,
     /// Scratch of one stage: bonds carrying traction per particle, and each bond's traction over
     /// σ0 and direction.
@@ -148,6 +157,12 @@ impl Bonds {
         Bonds { count: vec![0; n], carrying: vec![0; n], ..Default::default() }
     }
 
+    /// Bond state whose bonds form dormant and gain strength by `activation` (see
+    /// [`Bonds::activate`]).
+    pub fn gated(n: usize, activation: Option<Activation>) -> Self {
+        Bonds { activation, ..Bonds::new(n) }
+    }
+
     /// Form bonds for particles now touching: each particle bonds to its nearest particle of
     /// another body when that one lies within their lattice spacing (`spacing_m` per particle;
     /// ascending i: deterministic).
@@ -162,18 +177,22 @@ impl Bonds {
             let key = (i.min(j) as u32, i.max(j) as u32);
             if r > 0.0 && super::touching(r, spacing_m[i], spacing_m[j]) && self.known.insert(key) {
                 let d = x[key.0 as usize] - x[key.1 as usize];
+                let strength = if self.activation.is_some() { 0.0 } else { 1.0 };
                 self.bonds.push(Bond {
                     i: key.0,
                     j: key.1,
                     normal: d / r,
                     closest_m: r,
                     lambda_max: 0.0,
+                    strength,
                     broken: false,
                 });
-                self.count[i] += 1;
-                self.count[j] += 1;
                 self.counts.formed += 1;
-                self.counts.active += 1;
+                if strength > 0.0 {
+                    self.count[i] += 1;
+                    self.count[j] += 1;
+                    self.counts.active += 1;
+                }
             }
         }
     }
@@ -198,9 +217,14 @@ impl Bonds {
             if !b.broken {
                 let (eff, dir) = effective(b, zone, f.x[i] - f.x[j]);
                 entry = match secant {
-                    None => {
-                        (if eff > 0.0 { traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max) } else { 0.0 }, dir)
-                    }
+                    None => (
+                        if eff > 0.0 {
+                            b.strength * traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max)
+                        } else {
+                            0.0
+                        },
+                        dir,
+                    ),
                     Some(s) => {
                         let d0 = s.x_start[i] - s.x_start[j];
                         let step = (f.v[i] - f.v[j]) * s.dt;
@@ -216,7 +240,7 @@ impl Bonds {
                         } else {
                             0.0
                         };
-                        (fraction, dir)
+                        (b.strength * fraction, dir)
                     }
                 };
                 if entry.0 > 0.0 {
@@ -258,12 +282,70 @@ impl Bonds {
             b.lambda_max = b.lambda_max.max(eff / zone.delta_c_m);
             if b.lambda_max >= 1.0 {
                 b.broken = true;
-                self.count[i] -= 1;
-                self.count[j] -= 1;
                 self.counts.broken += 1;
-                self.counts.active -= 1;
+                if b.strength > 0.0 {
+                    self.count[i] -= 1;
+                    self.count[j] -= 1;
+                    self.counts.active -= 1;
+                }
             }
         }
+    }
+
+    /// Raise the strength of every closed, unbroken bond to the activation ramp of its pair's
+    /// measure now (see [`Activation`]); `measure` is the per-particle field the criterion reads
+    /// (plastic strain or temperature; `None` when the plan does not track it, which the scene
+    /// check rules out). No-op without an activation criterion.
+    ///
+    /// Energy: strength changes only while the bond's effective opening is zero, where the law
+    /// stores nothing (the secant passes through the origin), so a stronger bond starts its next
+    /// opening from a state of zero stored energy and the work of the law stays a function of
+    /// the opening path alone. Strength never decreases: activation is a history (a weld, once
+    /// made, does not unmake itself in compression).
+    pub fn activate(&mut self, zone: &CohesiveZone, x: &[Vec2], measure: Option<&[f64]>) {
+        let (Some(a), Some(m)) = (self.activation, measure) else { return };
+        for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength < 1.0) {
+            let (i, j) = (b.i as usize, b.j as usize);
+            if effective(b, zone, x[i] - x[j]).0 > 0.0 {
+                continue;
+            }
+            let s = a.strength(0.5 * (m[i] + m[j]));
+            if s > b.strength {
+                if b.strength == 0.0 {
+                    self.count[i] += 1;
+                    self.count[j] += 1;
+                    self.counts.active += 1;
+                }
+                b.strength = s;
+            }
+        }
+    }
+
+    /// Work still needed to break every active bond that `keep` selects (J per metre of depth in
+    /// plane strain, J in RZ): for each, σ0 δc times its strength times the law's work from its
+    /// current opening to δc (the secant reload and the rest of the constant-traction plateau),
+    /// times its share of the interface, the mean of its two particles' spacings divided among
+    /// their active bonds, swept over the ring in RZ. An estimate: the force divides the share
+    /// among the bonds carrying traction in a stage, which can differ from the active ones.
+    pub fn capacity(&self, zone: &CohesiveZone, f: &Fields, keep: impl Fn(usize, usize) -> bool) -> f64 {
+        self.bonds
+            .iter()
+            .filter(|b| !b.broken && b.strength > 0.0 && keep(b.i as usize, b.j as usize))
+            .map(|b| {
+                let (i, j) = (b.i as usize, b.j as usize);
+                let (eff, _) = effective(b, zone, f.x[i] - f.x[j]);
+                let rest = work_over_sigma0_delta_c(eff / zone.delta_c_m, 1.0, b.lambda_max);
+                let share_i = (f.mu[i] / f.rho[i]).sqrt() / self.count[i].max(1) as f64;
+                let share_j = (f.mu[j] / f.rho[j]).sqrt() / self.count[j].max(1) as f64;
+                zone.sigma0_pa
+                    * zone.delta_c_m
+                    * b.strength
+                    * rest
+                    * 0.5
+                    * (share_i + share_j)
+                    * f.ring.length(&f.x[i], &f.x[j])
+            })
+            .sum()
     }
 
     /// Upper bound of the rate of effective opening dδ_eff/dt (m/s) over active bonds (0 if none):
@@ -271,7 +353,7 @@ impl Bonds {
     pub fn max_opening_rate(&self, zone: &CohesiveZone, v: &[Vec2]) -> f64 {
         self.bonds
             .iter()
-            .filter(|b| !b.broken)
+            .filter(|b| !b.broken && b.strength > 0.0)
             .map(|b| {
                 let (i, j) = (b.i as usize, b.j as usize);
                 let v_ij = v[i] - v[j];
@@ -281,7 +363,7 @@ impl Bonds {
             .fold(0.0, f64::max)
     }
 
-    /// Whether particle `i` has an active bond.
+    /// Whether particle `i` has an active bond (unbroken, strength > 0).
     pub fn is_bonded(&self, i: usize) -> bool {
         self.count[i] > 0
     }

@@ -1,0 +1,107 @@
+//! The separation judgement (`study::separation`): decided in physical units on the attached
+//! piece, run until decided, undecided rather than guessed; bonds that carry nothing do not
+//! decide the outcome; bonding by mechanism makes slow particles rebound.
+
+use super::common;
+use coldspray::scene::{Study, materials};
+use coldspray::study::impact::{self, ImpactResult, Outcome};
+use coldspray::study::window::{self, WindowSettings};
+
+fn study(rel: &str, overrides: &[&str]) -> Study {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Study::load(&common::root(rel), &o, &materials::default_data_dir()).unwrap()
+}
+
+fn judge(s: &Study, speed: f64) -> ImpactResult {
+    impact::run(s.plan_at_speed(speed).unwrap(), &s.criteria).unwrap()
+}
+
+/// Al on AISI 304 without adhesion, 300 m/s, 10 cells: a rebound, decided once nothing touches
+/// and the piece leaves faster than v_s. Run on to the cap instead (no early stop), the outcome is
+/// the same and the piece's normal velocity has not changed by more than 1 %: once decided, no
+/// force acts between the bodies, so the attached piece keeps its momentum.
+#[test]
+fn a_rebound_is_decided_when_nothing_acts_and_stays_decided() {
+    let s = study("studies/al-steel-restitution.toml", &["resolution.particles_per_diameter=10"]);
+    let early = judge(&s, 300.0);
+    let b = early.separation.expect("the separation judgement reports its budget");
+    eprintln!("early: {early:?}");
+    assert_eq!(early.outcome, Outcome::Rebounded);
+    assert!(early.stopped_early);
+    assert_eq!(b.adhesion_energy_j_per_m, 0.0);
+    assert!(b.normal_velocity_m_per_s > s.criteria.separation.speed_m_per_s);
+    assert!(b.decided_after_contact_s.unwrap() < b.cap_s);
+    let mut criteria = s.criteria;
+    criteria.early_stop = false;
+    let late = impact::run(s.plan_at_speed(300.0).unwrap(), &criteria).unwrap();
+    let bl = late.separation.unwrap();
+    eprintln!("at the cap: {late:?}");
+    assert_eq!(late.outcome, Outcome::Rebounded);
+    assert!((late.observed_at_s - late.contact_time_s.unwrap() - bl.cap_s).abs() < 1e-12);
+    let change = (bl.normal_velocity_m_per_s - b.normal_velocity_m_per_s).abs() / b.normal_velocity_m_per_s;
+    assert!(change < 0.01, "normal velocity {} → {} m/s", b.normal_velocity_m_per_s, bl.normal_velocity_m_per_s);
+}
+
+/// The review's case: with σ0 = 1e3 Pa (no adhesion to speak of) the motion is the same at
+/// δc = 1e-8 and 1e-5 m, yet the seed's judgement called the first rebounded and the second
+/// deposited (a bond that carries nothing was still unbroken at 100 ns). The separation judgement
+/// waits for the last bond to break: both rebound, at the same speed within 1 %.
+#[test]
+fn a_bond_that_carries_nothing_does_not_decide_the_outcome() {
+    let run = |delta_c: &str| {
+        let s = study(
+            "studies/al-steel-window.toml",
+            &["resolution.particles_per_diameter=8", "contact.cohesive_zone.sigma0_pa=1e3", delta_c],
+        );
+        judge(&s, 450.0)
+    };
+    let (short, long) = (run("contact.cohesive_zone.delta_c_m=1e-8"), run("contact.cohesive_zone.delta_c_m=1e-5"));
+    eprintln!("δc 1e-8: {short:?}\nδc 1e-5: {long:?}");
+    assert_eq!(short.outcome, Outcome::Rebounded);
+    assert_eq!(long.outcome, Outcome::Rebounded);
+    let (a, b) = (short.separation.unwrap().normal_velocity_m_per_s, long.separation.unwrap().normal_velocity_m_per_s);
+    assert!((a - b).abs() < 0.01 * a, "leaving at {a} and {b} m/s");
+}
+
+/// Bonding by mechanism: the exploratory strong cohesive zone gated on the interface plastic
+/// strain (threshold 0.4, ramp 0.2), 10 cells. At 300 m/s no bond reaches the threshold: nothing
+/// holds and the particle rebounds (A_sim = 0), where the ungated zone holds it; at 1200 m/s the
+/// interface has strained enough and the particle stays.
+#[test]
+fn bonding_by_plastic_strain_makes_a_slow_particle_rebound() {
+    let gated = [
+        "resolution.particles_per_diameter=10",
+        "contact.cohesive_zone.activation.measure=\"plastic_strain\"",
+        "contact.cohesive_zone.activation.threshold=0.4",
+        "contact.cohesive_zone.activation.ramp=0.2",
+    ];
+    let s = study("studies/al-steel-window-strong-adhesion.toml", &gated);
+    let slow = judge(&s, 300.0);
+    eprintln!("gated, 300 m/s: {slow:?}");
+    assert_eq!(slow.outcome, Outcome::Rebounded);
+    assert_eq!(slow.separation.unwrap().adhesion_energy_j_per_m, 0.0);
+    let fast = judge(&s, 1200.0);
+    eprintln!("gated, 1200 m/s: {fast:?}");
+    assert_eq!(fast.outcome, Outcome::Deposited);
+    assert!(fast.separation.unwrap().intact_bonds > 0);
+    let ungated = study("studies/al-steel-window-strong-adhesion.toml", &gated[..1]);
+    assert_eq!(judge(&ungated, 300.0).outcome, Outcome::Deposited);
+}
+
+/// An undecided run counts as not deposited when bracketing, and the window's notes name it.
+#[test]
+fn an_undecided_run_is_bracketed_as_not_deposited_and_named() {
+    let settings = WindowSettings { from_m_per_s: 300.0, to_m_per_s: 900.0, scan_points: 4, tolerance_m_per_s: 25.0 };
+    let eval = |v: f64| -> Result<ImpactResult, ()> {
+        let mut r = common::judged(v, if v < 700.0 { 0.0 } else { 2.0 });
+        if v >= 850.0 {
+            r.outcome = Outcome::Undecided;
+        }
+        Ok(r)
+    };
+    let w = window::search(&settings, &eval).unwrap();
+    assert_eq!(w.v_cr_m_per_s, None);
+    let v_max = w.v_max_m_per_s.unwrap();
+    assert!((v_max - 700.0).abs() <= 25.0, "v_max {v_max}");
+    assert!(w.notes.iter().any(|n| n.contains("undecided") && n.contains("900.0")), "{:?}", w.notes);
+}
