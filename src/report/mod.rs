@@ -318,30 +318,63 @@ pub fn window_page(
     }
     let _ = writeln!(s, "\n![rebound distance against speed, published windows, A−R reconstruction](window.png)\n");
     for (study, w) in studies {
-        let _ = writeln!(
-            s,
-            "## {}\n\n{}\n\nDeposition criterion: rebound distance {:.0} ns after first contact above {:.2} lattice spacings with no bond left = rebounded (see `study::impact`).\n",
-            study.name,
-            study.description,
-            study.criteria.observe_after_contact_s * 1e9,
-            study.criteria.threshold_spacings
-        );
-        let _ = writeln!(
-            s,
-            "| speed (m/s) | outcome | rebound distance (µm) | restitution | bonded length (µm) | flattening | stopped early |\n|---|---|---|---|---|---|---|"
-        );
-        for e in &w.evaluations {
-            let _ = writeln!(
-                s,
-                "| {:.1} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {} |",
-                e.speed_m_per_s,
-                e.outcome.name(),
-                e.rebound_distance_m * 1e6,
-                e.restitution,
-                e.bonded_length_m * 1e6,
-                e.flattening_ratio,
-                if e.stopped_early { "yes" } else { "no" }
-            );
+        let _ = writeln!(s, "## {}\n\n{}\n", study.name, study.description);
+        let c = &study.criteria;
+        match c.judgement {
+            crate::study::impact::Judgement::ReboundDistance => {
+                let _ = writeln!(
+                    s,
+                    "Deposition criterion (the seed's): rebound distance {:.0} ns after first contact above {:.2} lattice spacings with no bond left = rebounded (see `study::impact`).\n",
+                    c.observe_after_contact_s * 1e9,
+                    c.threshold_spacings
+                );
+                let _ = writeln!(
+                    s,
+                    "| speed (m/s) | outcome | rebound distance (µm) | restitution | bonded length (µm) | flattening | stopped early |\n|---|---|---|---|---|---|---|"
+                );
+                for e in &w.evaluations {
+                    let _ = writeln!(
+                        s,
+                        "| {:.1} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {} |",
+                        e.speed_m_per_s,
+                        e.outcome.name(),
+                        e.rebound_distance_m * 1e6,
+                        e.restitution,
+                        e.bonded_length_m * 1e6,
+                        e.flattening_ratio,
+                        if e.stopped_early { "yes" } else { "no" }
+                    );
+                }
+            }
+            crate::study::impact::Judgement::Separation => {
+                let unit = if study.plan.geometry == crate::sph::plan::Geometry::Axisymmetric { "J" } else { "J/m" };
+                let _ = writeln!(
+                    s,
+                    "Deposition criterion: separation of the attached piece (see `study::separation`): rebounded when no bond holds it, nothing is in contact and it leaves faster than {} m/s; deposited when its kinetic energy is below the capacity of its intact bonds, at least {} of its contact is bonded and its velocity has reversed or decayed; undecided at {} × (D/v + D/c_L + δc/v_s) after contact. A_sim: work on bonds + capacity of the intact ones; R_sim: largest outward kinetic energy ({unit}).\n",
+                    c.separation.speed_m_per_s, c.separation.min_bonded_fraction, c.separation.cap_factor,
+                );
+                let _ = writeln!(
+                    s,
+                    "| speed (m/s) | outcome | decided after (ns) | v_n (m/s) | A_sim ({unit}) | R_sim ({unit}) | bonded fraction | intact bonds | rebound distance (µm) | flattening |\n|---|---|---|---|---|---|---|---|---|---|"
+                );
+                for e in &w.evaluations {
+                    let b = e.separation.unwrap_or_default();
+                    let _ = writeln!(
+                        s,
+                        "| {:.1} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.2} | {} | {:.3} | {:.3} |",
+                        e.speed_m_per_s,
+                        e.outcome.name(),
+                        b.decided_after_contact_s.map_or("—".into(), |t| format!("{:.1}", t * 1e9)),
+                        b.normal_velocity_m_per_s,
+                        b.adhesion_energy_j_per_m,
+                        b.rebound_energy_j_per_m,
+                        b.bonded_fraction,
+                        b.intact_bonds,
+                        e.rebound_distance_m * 1e6,
+                        e.flattening_ratio,
+                    );
+                }
+            }
         }
         for n in &w.notes {
             let _ = writeln!(s, "\nNote: {n}");

@@ -334,6 +334,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                     threshold: a.threshold,
                     ramp: a.ramp,
                 }),
+                reach: c.reach,
             }),
         }),
         wall: scene.wall.as_ref().map(|_| plan::RigidWall { surface_y_m: 0.0 }),

@@ -226,6 +226,9 @@ pub struct CohesiveZone {
     /// Bonding by mechanism (`[contact.cohesive_zone.activation]`); absent: every touching pair
     /// bonds at full strength.
     pub activation: Option<Activation>,
+    /// `nearest` (default) or `kernel` (the seed's kernel-scale reading, an upper bound).
+    #[serde(default)]
+    pub reach: crate::sph::plan::Reach,
 }
 
 /// Activation criterion of the bonds (see `sph::plan::Activation`).

@@ -222,7 +222,7 @@ impl Simulation {
         let mut sim = Simulation {
             kernel,
             neighbours: Neighbours::default(),
-            bonds: plan.contact.and_then(|c| c.cohesive_zone).map(|z| Bonds::gated(n, z.activation)),
+            bonds: plan.contact.and_then(|c| c.cohesive_zone).map(|z| Bonds::for_zone(n, &z, kernel.support())),
             counters: Counters::default(),
             ledger: EnergyLedger::default(),
             invariants: Invariants::default(),

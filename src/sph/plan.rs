@@ -138,6 +138,29 @@ pub struct CohesiveZone {
     /// met this criterion; `None`: every touching pair bonds at full strength (the seed's rule).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub activation: Option<Activation>,
+    /// Which cross-body pairs bond (see `contact::cohesive_zone`): the nearest touching one
+    /// (default) or, the seed's kernel-scale reading, every one within the kernel support.
+    #[serde(skip_serializing_if = "Reach::is_nearest")]
+    pub reach: Reach,
+}
+
+/// Which cross-body pairs bond when a particle touches another body.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Reach {
+    /// Its nearest particle of the other body, the interface share divided among its bonds.
+    #[default]
+    Nearest,
+    /// Every particle of the other body within the kernel support 2h, each bond carrying the
+    /// whole share (an upper bound of the seed's reading).
+    Kernel,
+}
+
+impl Reach {
+    /// Whether this is the default reach (left out of serialised plans).
+    pub fn is_nearest(&self) -> bool {
+        *self == Reach::Nearest
+    }
 }
 
 /// What an interface must undergo before it bonds (see `contact::cohesive_zone`,

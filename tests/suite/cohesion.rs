@@ -4,12 +4,13 @@
 use super::common;
 use coldspray::sph::contact::cohesive_zone::{Bonds, Fields, Secant};
 use coldspray::sph::neighbours::Neighbours;
-use coldspray::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Contact};
+use coldspray::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Contact, Reach};
 use coldspray::sph::tensor::Vec2;
 use coldspray::sph::{Simulation, diagnostics};
 use coldspray::study::observables;
 
-const ZONE: CohesiveZone = CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0, activation: None };
+const ZONE: CohesiveZone =
+    CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0, activation: None, reach: Reach::Nearest };
 
 /// Two particles one spacing apart, bonded; returns (positions, masses, densities, bonds).
 fn bonded_pair(dp: f64) -> (Vec<Vec2>, [f64; 2], [f64; 2], Bonds) {
@@ -258,4 +259,52 @@ fn activation_by_temperature_needs_the_thermal_model() {
     .to_string();
     std::fs::remove_file(&path).ok();
     assert!(err.contains("contact.cohesive_zone.activation.measure") && err.contains("[thermal]"), "{err}");
+}
+
+/// The seed's kernel-scale reading (`reach = "kernel"`), pulled off flat: the blocks of
+/// `pulling_bonded_blocks_apart_costs_sigma0_delta_c_length` pulled at 20 m/s, at h/Δp = 1.2,
+/// 1.3 and 1.5. Every
+/// touching particle bonds to every particle of the other body within 2h and each bond carries
+/// σ0 over a whole share, so a rigid normal pull opens all of them alike (δ_eff = δ for β = 1)
+/// and the work is σ0 δc Δp per bond, within 1 % (as for the nearest reach): the effective work
+/// of adhesion is σ0 δc times the bonds per surface particle, which grows with h (measured:
+/// 10.5 at h/Δp = 1.2 and 1.3, 16.1 at 1.5).
+#[test]
+fn kernel_reach_pull_off_costs_sigma0_delta_c_per_bond_and_grows_with_h() {
+    let dp = 1e-6;
+    let nx = 20;
+    let zone = CohesiveZone { reach: Reach::Kernel, ..ZONE };
+    let mut last = 0.0;
+    for h_over_dp in [1.2, 1.3, 1.5] {
+        let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
+        // 20 m/s: the upper block's kinetic energy, ½ ρ H v² = 10.7 J/m², must exceed the work
+        // of adhesion (about 1.1 J/m² here; at 5 m/s, 0.67 J/m², the block is held).
+        let mut plan = common::two_blocks("cu_ofhc", nx, 6, 8, 2, dp, Vec2::new(0.0, 20.0), contact, 20e-9);
+        plan.smoothing_length_m = h_over_dp * dp;
+        let mut sim = Simulation::new(plan);
+        while !sim.finished() {
+            sim.step().unwrap();
+        }
+        let bonds = sim.bonds.as_ref().unwrap();
+        assert_eq!(bonds.counts.active, 0, "all bonds broken");
+        let work = diagnostics::energy(&sim).adhesion_work_j_per_m;
+        let per_bond = zone.sigma0_pa * zone.delta_c_m * dp;
+        let expected = bonds.counts.formed as f64 * per_bond;
+        let ratio = work / (zone.sigma0_pa * zone.delta_c_m * nx as f64 * dp);
+        eprintln!(
+            "kernel reach, h/Δp = {h_over_dp}: {} bonds for {nx} surface columns, work {work:.4e} J/m, W_eff/(σ0 δc) = {ratio:.3}",
+            bonds.counts.formed
+        );
+        assert!(
+            (work - expected).abs() < 1e-2 * expected,
+            "work {work:e}, {} bonds × σ0 δc Δp = {expected:e}",
+            bonds.counts.formed
+        );
+        // 2h = 2.4 and 2.6 Δp take in the same lattice neighbours (210 bonds, ratio 10.5); 3 Δp more.
+        assert!(ratio > 1.0 && ratio > last - 1e-3 * last, "W_eff/(σ0 δc) = {ratio} at h/Δp = {h_over_dp}");
+        if h_over_dp == 1.5 {
+            assert!(ratio > 1.1 * last, "W_eff/(σ0 δc) = {ratio} at h/Δp = 1.5, {last} at 1.3");
+        }
+        last = ratio;
+    }
 }

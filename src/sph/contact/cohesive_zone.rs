@@ -24,6 +24,15 @@
 //! change √(r0² + s²) − r0 of the pair distance). Bond state is keyed by stable particle ids and
 //! lives here only; a plan without `cohesive_zone` has none.
 //!
+//! The seed's kernel-scale reading (`reach = "kernel"`, an upper bound of it). The seed lets the
+//! other body's particles be SPH neighbours and activates the zone within 2h. Read that way, a
+//! particle that touches bonds to every particle of the other body within the kernel support 2h,
+//! and each such bond carries σ0 over the particle's whole interface share (the pair sum is not
+//! normalised), so the work of adhesion of a flat interface is σ0 δc times the number of such
+//! pairs per surface particle, not σ0 δc: the most adhesion a kernel-scale σ0, δc can give, since
+//! any normalised SPH sum of a traction σ0 over a flat interface gives σ0 per unit area again.
+//! Same law, history and secant work per bond, so it is energy-consistent like the default.
+//!
 //! Force. The traction acts on each particle's share of the interface, its spacing √(m/ρ) per
 //! metre of depth, divided among its bonds that carry traction in this stage (closed bonds carry
 //! nothing and take no share); the pair force is the mean of the two sides' shares. In the
@@ -35,7 +44,7 @@
 //! is kept in the energy budget (`adhesion_work`).
 
 use crate::sph::neighbours::PairList;
-use crate::sph::plan::{Activation, CohesiveZone};
+use crate::sph::plan::{Activation, CohesiveZone, Reach};
 use crate::sph::tensor::Vec2;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
@@ -126,6 +135,9 @@ pub struct Bonds {
     pub count: Vec<u32>,
     /// The activation criterion; `None`: every bond carries σ0 from its formation.
     activation: Option<Activation>,
+    /// Which pairs bond, and the kernel support 2h (m) that the kernel reach bonds within.
+    reach: Reach,
+    kernel_support_m: f64,
     pub counts: BondCounts,
     /// Scratch of one stage: bonds carrying traction per particle, and each bond's traction over
     /// σ0 and direction.
@@ -163,9 +175,15 @@ impl Bonds {
         Bonds { activation, ..Bonds::new(n) }
     }
 
+    /// Bond state for `zone`, with the kernel support 2h (m) its kernel reach bonds within.
+    pub fn for_zone(n: usize, zone: &CohesiveZone, kernel_support_m: f64) -> Self {
+        Bonds { reach: zone.reach, kernel_support_m, ..Bonds::gated(n, zone.activation) }
+    }
+
     /// Form bonds for particles now touching: each particle bonds to its nearest particle of
     /// another body when that one lies within their lattice spacing (`spacing_m` per particle;
-    /// ascending i: deterministic).
+    /// ascending i: deterministic). Under the kernel reach, a particle that touches bonds to every
+    /// particle of another body within the reach (see [`Reach`]).
     pub fn form(&mut self, cross: &PairList, x: &[Vec2], spacing_m: &[f64]) {
         for i in 0..x.len() {
             let nearest = cross
@@ -174,26 +192,56 @@ impl Bonds {
                 .map(|j| (j, (x[i] - x[j]).norm()))
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
             let Some((j, r)) = nearest else { continue };
-            let key = (i.min(j) as u32, i.max(j) as u32);
-            if r > 0.0 && super::touching(r, spacing_m[i], spacing_m[j]) && self.known.insert(key) {
-                let d = x[key.0 as usize] - x[key.1 as usize];
-                let strength = if self.activation.is_some() { 0.0 } else { 1.0 };
-                self.bonds.push(Bond {
-                    i: key.0,
-                    j: key.1,
-                    normal: d / r,
-                    closest_m: r,
-                    lambda_max: 0.0,
-                    strength,
-                    broken: false,
-                });
-                self.counts.formed += 1;
-                if strength > 0.0 {
-                    self.count[i] += 1;
-                    self.count[j] += 1;
-                    self.counts.active += 1;
+            if r <= 0.0 || !super::touching(r, spacing_m[i], spacing_m[j]) {
+                continue;
+            }
+            match self.reach {
+                Reach::Nearest => self.bond(i, j, r, x),
+                Reach::Kernel => {
+                    for k in cross.range(i) {
+                        let j = cross.j[k] as usize;
+                        let r = (x[i] - x[j]).norm();
+                        if r > 0.0 && r <= self.kernel_support_m {
+                            self.bond(i, j, r, x);
+                        }
+                    }
                 }
             }
+        }
+    }
+
+    /// Bond the pair (i, j) at distance `r` unless it has been bonded before.
+    fn bond(&mut self, i: usize, j: usize, r: f64, x: &[Vec2]) {
+        let key = (i.min(j) as u32, i.max(j) as u32);
+        if !self.known.insert(key) {
+            return;
+        }
+        let d = x[key.0 as usize] - x[key.1 as usize];
+        let strength = if self.activation.is_some() { 0.0 } else { 1.0 };
+        self.bonds.push(Bond {
+            i: key.0,
+            j: key.1,
+            normal: d / r,
+            closest_m: r,
+            lambda_max: 0.0,
+            strength,
+            broken: false,
+        });
+        self.counts.formed += 1;
+        if strength > 0.0 {
+            self.count[i] += 1;
+            self.count[j] += 1;
+            self.counts.active += 1;
+        }
+    }
+
+    /// The number a particle's interface share is divided by among `n` bonds: n under the
+    /// nearest reach, 1 under the kernel reach (every pair carries the full share).
+    #[inline]
+    fn divisor(&self, n: u32) -> f64 {
+        match self.reach {
+            Reach::Nearest => n.max(1) as f64,
+            Reach::Kernel => 1.0,
         }
     }
 
@@ -256,8 +304,8 @@ impl Bonds {
                 continue;
             }
             let (i, j) = (b.i as usize, b.j as usize);
-            let share_i = (f.mu[i] / f.rho[i]).sqrt() / self.carrying[i] as f64;
-            let share_j = (f.mu[j] / f.rho[j]).sqrt() / self.carrying[j] as f64;
+            let share_i = (f.mu[i] / f.rho[i]).sqrt() / self.divisor(self.carrying[i]);
+            let share_j = (f.mu[j] / f.rho[j]).sqrt() / self.divisor(self.carrying[j]);
             let force_on_i =
                 dir * (-fraction * zone.sigma0_pa * 0.5 * (share_i + share_j)) * f.ring.length(&f.x[i], &f.x[j]);
             if !fixed[i] {
@@ -335,8 +383,8 @@ impl Bonds {
                 let (i, j) = (b.i as usize, b.j as usize);
                 let (eff, _) = effective(b, zone, f.x[i] - f.x[j]);
                 let rest = work_over_sigma0_delta_c(eff / zone.delta_c_m, 1.0, b.lambda_max);
-                let share_i = (f.mu[i] / f.rho[i]).sqrt() / self.count[i].max(1) as f64;
-                let share_j = (f.mu[j] / f.rho[j]).sqrt() / self.count[j].max(1) as f64;
+                let share_i = (f.mu[i] / f.rho[i]).sqrt() / self.divisor(self.count[i]);
+                let share_j = (f.mu[j] / f.rho[j]).sqrt() / self.divisor(self.count[j]);
                 zone.sigma0_pa
                     * zone.delta_c_m
                     * b.strength
