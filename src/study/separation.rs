@@ -15,10 +15,10 @@
 //!
 //! rebounded  when no intact bond is left, no cross-body pair of the piece lies within the
 //!            contact range (1.5 d_ij, `contact::CONTACT_RANGE`), and v_n > v_s;
-//! deposited  when K_rel < C and f_b ≥ f_min, and the normal velocity has either reversed (the
+//! deposited  when K_rel < C and f_b ≥ f_min, and, from t_i after contact on (the impact
+//!            itself has v_n ≤ 0 while crushing), the normal velocity has either reversed (the
 //!            piece moved away faster than v_s and the bonds pulled it back to v_n ≤ −v_s) or
-//!            decayed (v_n ≤ v_s without a break for t_i, at least t_i after contact: the
-//!            impact itself has v_n ≤ 0 while crushing);
+//!            decayed (v_n ≤ v_s without a break for t_i);
 //! at the cap t_cap = k (D/v + D/c_L + δc/v_s) after contact: rebounded as above, deposited when
 //!            K_rel < C, f_b ≥ f_min and v_n ≤ v_s now, undecided otherwise;
 //! t_i = D/v + 2 D/c_L  (the crush time of the particle plus an elastic round trip across it)
@@ -198,13 +198,17 @@ impl Tracker {
             return Verdict::Rebounded;
         }
         let held = k_rel < capacity && fraction >= s.min_bonded_fraction;
-        let reversed = self.leaving && v_n <= -s.speed_m_per_s;
-        if v_n > s.speed_m_per_s {
+        // Only after the impact itself (t_i): while it crushes, the attached piece's centre of
+        // mass can swing up and down as fragments leave it or rejoin it (seen at 1200 m/s,
+        // 10 cells: a "reversal" 35 ns after contact).
+        let settled = since_contact >= self.hold_s;
+        let reversed = settled && self.leaving && v_n <= -s.speed_m_per_s;
+        if settled && v_n > s.speed_m_per_s {
             self.leaving = true;
         } else if reversed {
             self.leaving = false;
         }
-        let decaying = since_contact >= self.hold_s && v_n <= s.speed_m_per_s && held;
+        let decaying = settled && v_n <= s.speed_m_per_s && held;
         self.candidate_since_s = if decaying { self.candidate_since_s.or(Some(sim.time_s)) } else { None };
         let decayed = self.candidate_since_s.is_some_and(|t0| sim.time_s - t0 >= self.hold_s);
         let at_cap = since_contact >= self.cap_s * (1.0 - 1e-12);
