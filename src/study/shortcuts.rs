@@ -4,8 +4,10 @@
 //! one run differs from it only in that shortcut:
 //! - `free_flight`: the flight before first contact integrated step by step instead of coasted
 //!   exactly (`Simulation::coast`);
-//! - `early_stop`: the run continued to the observation time instead of stopping once a rebound
-//!   is decided (the reported rebound distance of an early stop is extrapolated);
+//! - `early_stop`: the run continued instead of stopping once decided: to the observation time
+//!   under the seed's rebound-distance judgement (the reported rebound distance of an early stop
+//!   is extrapolated), to the decision cap under the separation judgement (which then decides on
+//!   the state at the cap);
 //! - `no_heat_conduction`: a plan with the conduction pass dropped, against the scene's plan with
 //!   it (only when the scene conducts heat). Over the 100 ns of an impact the diffusion length
 //!   √(κt) of Al is about 3 µm, two spacings at 16 cells, so this one is a modelling choice
