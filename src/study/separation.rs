@@ -17,7 +17,8 @@
 //!            contact range (1.5 d_ij, `contact::CONTACT_RANGE`), and v_n > v_s;
 //! deposited  when K_rel < C and f_b ≥ f_min, and, from t_i after contact on (the impact
 //!            itself has v_n ≤ 0 while crushing), the normal velocity has either reversed (the
-//!            piece moved away faster than v_s and the bonds pulled it back to v_n ≤ −v_s) or
+//!            piece, of unchanged mass, moved away faster than v_s and the bonds pulled it back to
+//!            v_n ≤ −v_s) or
 //!            decayed (v_n ≤ v_s without a break for t_i);
 //! at the cap t_cap = k (D/v + D/c_L + δc/v_s) after contact: rebounded as above, deposited when
 //!            K_rel < C, f_b ≥ f_min and v_n ≤ v_s now, undecided otherwise;
@@ -112,8 +113,9 @@ pub struct Tracker {
     hold_s: f64,
     cap_s: f64,
     candidate_since_s: Option<f64>,
-    /// The piece has moved away faster than v_s since it was last pulled back.
-    leaving: bool,
+    /// The piece's mass when it started to move away faster than v_s (since it was last pulled
+    /// back); `None` while it is not leaving.
+    leaving_mass: Option<f64>,
     budget: Budget,
 }
 
@@ -133,7 +135,7 @@ impl Tracker {
             hold_s,
             cap_s,
             candidate_since_s: None,
-            leaving: false,
+            leaving_mass: None,
             budget: Budget { hold_s, cap_s, ..Default::default() },
         }
     }
@@ -202,11 +204,17 @@ impl Tracker {
         // mass can swing up and down as fragments leave it or rejoin it (seen at 1200 m/s,
         // 10 cells: a "reversal" 35 ns after contact).
         let settled = since_contact >= self.hold_s;
-        let reversed = settled && self.leaving && v_n <= -s.speed_m_per_s;
+        // A reversal counts only for the same piece: when a fragment leaves or rejoins it, its
+        // centre-of-mass velocity jumps without any force acting, so the swing is not read as
+        // bonds pulling it back (the mass it had when it started to leave must still be there).
+        let same_piece = self.leaving_mass.is_some_and(|m0| (mass - m0).abs() <= 1e-3 * m0);
+        let reversed = settled && same_piece && v_n <= -s.speed_m_per_s;
         if settled && v_n > s.speed_m_per_s {
-            self.leaving = true;
-        } else if reversed {
-            self.leaving = false;
+            if !same_piece {
+                self.leaving_mass = Some(mass);
+            }
+        } else if reversed || !same_piece {
+            self.leaving_mass = None;
         }
         let decaying = settled && v_n <= s.speed_m_per_s && held;
         self.candidate_since_s = if decaying { self.candidate_since_s.or(Some(sim.time_s)) } else { None };
