@@ -173,12 +173,7 @@ impl Tracker {
                     rho: &p.state.rho,
                     ring: Ring::of(sim.plan.geometry),
                 };
-                let intact = bonds
-                    .bonds
-                    .iter()
-                    .filter(|b| !b.broken && b.strength > 0.0 && on_piece(b.i as usize, b.j as usize))
-                    .count() as u64;
-                (bonds.capacity(&zone, &fields, on_piece), intact)
+                bonds.capacity(&zone, &fields, on_piece)
             }
             _ => (0.0, 0),
         };

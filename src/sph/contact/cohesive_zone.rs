@@ -370,30 +370,31 @@ impl Bonds {
     }
 
     /// Work still needed to break every active bond that `keep` selects (J per metre of depth in
-    /// plane strain, J in RZ): for each, σ0 δc times its strength times the law's work from its
-    /// current opening to δc (the secant reload and the rest of the constant-traction plateau),
-    /// times its share of the interface, the mean of its two particles' spacings divided among
-    /// their active bonds, swept over the ring in RZ. An estimate: the force divides the share
-    /// among the bonds carrying traction in a stage, which can differ from the active ones.
-    pub fn capacity(&self, zone: &CohesiveZone, f: &Fields, keep: impl Fn(usize, usize) -> bool) -> f64 {
-        self.bonds
-            .iter()
-            .filter(|b| !b.broken && b.strength > 0.0 && keep(b.i as usize, b.j as usize))
-            .map(|b| {
+    /// plane strain, J in RZ), and how many such bonds there are: for each, σ0 δc times its
+    /// strength times the law's work from its current opening to δc (the secant reload and the
+    /// rest of the constant-traction plateau), times its share of the interface, the mean of its
+    /// two particles' spacings divided among their active bonds, swept over the ring in RZ. An
+    /// estimate: the force divides the share among the bonds carrying traction in a stage, which
+    /// can differ from the active ones.
+    pub fn capacity(&self, zone: &CohesiveZone, f: &Fields, keep: impl Fn(usize, usize) -> bool) -> (f64, u64) {
+        self.bonds.iter().filter(|b| !b.broken && b.strength > 0.0 && keep(b.i as usize, b.j as usize)).fold(
+            (0.0, 0),
+            |(sum, n), b| {
                 let (i, j) = (b.i as usize, b.j as usize);
                 let (eff, _) = effective(b, zone, f.x[i] - f.x[j]);
                 let rest = work_over_sigma0_delta_c(eff / zone.delta_c_m, 1.0, b.lambda_max);
                 let share_i = (f.mu[i] / f.rho[i]).sqrt() / self.divisor(self.count[i]);
                 let share_j = (f.mu[j] / f.rho[j]).sqrt() / self.divisor(self.count[j]);
-                zone.sigma0_pa
+                let w = zone.sigma0_pa
                     * zone.delta_c_m
                     * b.strength
                     * rest
                     * 0.5
                     * (share_i + share_j)
-                    * f.ring.length(&f.x[i], &f.x[j])
-            })
-            .sum()
+                    * f.ring.length(&f.x[i], &f.x[j]);
+                (sum + w, n + 1)
+            },
+        )
     }
 
     /// Upper bound of the rate of effective opening dδ_eff/dt (m/s) over active bonds (0 if none):
