@@ -20,6 +20,7 @@
 //! - `reports`       report pages pinned by snapshots
 //! - `window_regression`  CI regression on the recorded v_cr and v_max (seed, strong adhesion,
 //!                   calibrated)
+//! - `restart`       checkpoint and restart: a paused run continued is bit-identical; refusals
 //! - `fuzz`          mutated scene files and random overrides: errors, never panics
 //! - `converge`      observed order and Richardson estimate on a known power law
 //! - `calibration`   parameter recovery (JC A; cohesive σ0), resume from cache, refusals,

@@ -147,6 +147,8 @@ pub enum Command {
         scene: SceneArgs,
         #[command(flatten)]
         output: OutArgs,
+        #[command(flatten)]
+        checkpoint: run::CheckpointArgs,
         /// Worker threads (default: all cores). Results are identical at any count.
         #[arg(long)]
         threads: Option<usize>,
@@ -348,7 +350,9 @@ impl OutArgs {
 pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scene, output, threads, quiet } => run::run(&scene, &output, threads, quiet),
+        Command::Run { scene, output, checkpoint, threads, quiet } => {
+            run::run(&scene, &output, &checkpoint, threads, quiet)
+        }
         Command::Window { scene, output, quiet } => impacts::window(&scene, &output, quiet),
         Command::Sweep { scene, from, to, step, output, parallel, quiet } => {
             impacts::sweep(&scene, (from, to, step), &output, parallel, quiet)

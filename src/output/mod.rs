@@ -120,8 +120,11 @@ pub fn column_name(name: &str, geometry: crate::sph::plan::Geometry) -> String {
     }
 }
 
-/// Writes history rows and snapshots at the plan's intervals while a run goes on.
+/// Writes history rows and snapshots at the plan's intervals while a run goes on. Its state
+/// (all but the folder) goes into a run's checkpoint, so a restarted run writes on where it was.
+#[derive(Serialize, serde::Deserialize)]
 pub struct RunWriter {
+    #[serde(skip)]
     dir: PathBuf,
     history: String,
     snapshots: Vec<(f64, String)>,
@@ -196,6 +199,18 @@ impl RunWriter {
         })
     }
 
+    /// A writer continuing in `dir` from the state a checkpoint kept.
+    pub fn resume(dir: &Path, mut kept: RunWriter) -> Self {
+        kept.dir = dir.to_path_buf();
+        kept
+    }
+
+    /// Write the history so far (a paused run leaves it for a look before it is continued).
+    pub fn write_history(&self) -> Result<(), OutputError> {
+        let h = self.dir.join("history.csv");
+        std::fs::write(&h, &self.history).map_err(io(&h))
+    }
+
     /// Record whatever is due at the current time of `sim`.
     pub fn observe(&mut self, sim: &Simulation) -> Result<(), OutputError> {
         let t = sim.time_s;
@@ -220,8 +235,7 @@ impl RunWriter {
 
     /// Write the history table, the snapshot collection and the summary.
     pub fn finish(&self, summary: &Summary) -> Result<(), OutputError> {
-        let h = self.dir.join("history.csv");
-        std::fs::write(&h, &self.history).map_err(io(&h))?;
+        self.write_history()?;
         let pvd = self.dir.join("snapshots.pvd");
         vtk::write_pvd(&pvd, &self.snapshots).map_err(io(&pvd))?;
         write_json(&self.dir.join("summary.json"), summary)

@@ -22,7 +22,7 @@ pub struct Body {
 }
 
 /// Fields advanced by the time integrator.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct State {
     /// Position x (m).
     pub x: Vec<Vec2>,

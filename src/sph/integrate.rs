@@ -101,7 +101,7 @@ pub const MAX_KINETIC_ENERGY_TOLERANCE: f64 = 1e-3;
 pub const DISSIPATION_TOLERANCE: f64 = 1e-2;
 
 /// Cumulative energy terms (J per metre of depth).
-#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct EnergyLedger {
     /// Work dissipated by plasticity, Σ m σ_Y Δε_p / ρ (part of the internal energy).
     pub plastic_work_j_per_m: f64,
@@ -173,7 +173,7 @@ pub struct Simulation {
     saved: State,
     rates: Rates,
     ws: Workspace,
-    x_at_build: Vec<Vec2>,
+    pub(super) x_at_build: Vec<Vec2>,
     plastic_work: Vec<f64>,
     max_wave_speed: f64,
     /// Δt bound of explicit conduction, 0.1 h² ρ c_p / k (∞ without conduction).
@@ -300,7 +300,7 @@ impl Simulation {
         (m / p.state.rho[i]).sqrt()
     }
 
-    fn rebuild_neighbours(&mut self) {
+    pub(super) fn rebuild_neighbours(&mut self) {
         let radius = self.kernel.support() + SKIN_OVER_H * self.kernel.h;
         let (x, body) = (&self.particles.state.x, &self.particles.body);
         self.neighbours = match self.plan.geometry {

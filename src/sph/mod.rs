@@ -5,6 +5,7 @@
 //! integrator; each physical term has its own module under `terms`, `material` and `contact`.
 
 pub mod body;
+pub mod checkpoint;
 pub mod contact;
 pub mod diagnostics;
 pub mod integrate;

@@ -15,7 +15,7 @@ pub type Vec2 = Vector2<f64>;
 pub type Mat2 = Matrix2<f64>;
 
 /// Symmetric 2×2 tensor `[[xx, xy], [xy, yy]]`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct Sym2 {
     pub xx: f64,
     pub yy: f64,

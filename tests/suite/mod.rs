@@ -15,6 +15,7 @@ mod material;
 mod neighbours;
 mod regression;
 mod reports;
+mod restart;
 mod runs;
 mod scenes;
 mod shapes;

@@ -50,7 +50,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 
 /// One bond between particle ids `i < j`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Bond {
     pub i: u32,
     pub j: u32,
@@ -145,6 +145,15 @@ pub struct Bonds {
     stage: Vec<(f64, Vec2)>,
 }
 
+/// The bond state a checkpoint keeps ([`Bonds::history`]).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct BondHistory {
+    pub bonds: Vec<Bond>,
+    /// Active bonds per particle.
+    pub count: Vec<u32>,
+    pub counts: BondCounts,
+}
+
 /// Fields the bond loop reads.
 pub struct Fields<'a> {
     pub x: &'a [Vec2],
@@ -208,6 +217,20 @@ impl Bonds {
                 }
             }
         }
+    }
+
+    /// What a checkpoint keeps of the bond state: the bonds and the counts (the rest is the
+    /// plan's, or rebuilt from the bonds, or scratch of one stage).
+    pub fn history(&self) -> BondHistory {
+        BondHistory { bonds: self.bonds.clone(), count: self.count.clone(), counts: self.counts }
+    }
+
+    /// Put back the state `history` kept (on bonds made for the same plan by [`Bonds::for_zone`]).
+    pub fn restore(&mut self, history: BondHistory) {
+        self.known = history.bonds.iter().map(|b| (b.i, b.j)).collect();
+        self.bonds = history.bonds;
+        self.count = history.count;
+        self.counts = history.counts;
     }
 
     /// Bond the pair (i, j) at distance `r` unless it has been bonded before.
