@@ -21,6 +21,8 @@
 //! - `window_regression`  CI regression on the recorded v_cr and v_max (seed, strong adhesion,
 //!                   calibrated)
 //! - `restart`       checkpoint and restart: a paused run continued is bit-identical; refusals
+//! - `slurm`         the Slurm executor against the local one on a one-node cluster (same answers,
+//!                   resume, resubmission, requeue from a checkpoint); refusals before submitting
 //! - `fuzz`          mutated scene files and random overrides: errors, never panics
 //! - `converge`      observed order and Richardson estimate on a known power law
 //! - `calibration`   parameter recovery (JC A; cohesive σ0), resume from cache, refusals,

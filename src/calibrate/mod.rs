@@ -55,6 +55,8 @@ pub enum CalibrationError {
     Simulation(#[from] SimulationError),
     #[error("{0}")]
     Io(String),
+    #[error(transparent)]
+    Study(#[from] crate::study::StudyError),
 }
 
 fn section(study: &Study) -> Result<&scene::calibration::Section, CalibrationError> {

@@ -5,7 +5,9 @@ use super::cache::{Entry, fnv1a, plan_key};
 use super::targets::{Observable, Target};
 use super::{CalibrationError, Parameter, Solver, section, targets};
 use crate::scene::{self, Study};
-use crate::study::impact::{self, Criteria, ImpactResult};
+use crate::study::StudyError;
+use crate::study::executor::{Executor, Local, Task};
+use crate::study::impact::{self, ImpactResult};
 use crate::study::observables;
 use crate::study::profile;
 use crate::study::window::{self, SmoothEnds};
@@ -26,6 +28,9 @@ pub struct Problem {
     pub max_iterations: u64,
     pub cache_dir: PathBuf,
     pub stats: Arc<Mutex<Stats>>,
+    /// Where the judged impacts of its window searches and rebound targets run (the cache is
+    /// asked first; only misses reach it). Local by default.
+    pub executor: Arc<dyn Executor + Send + Sync>,
 }
 
 /// Evaluation counters.
@@ -89,6 +94,7 @@ impl Problem {
             max_iterations: cal.max_iterations,
             cache_dir: cache_dir.to_path_buf(),
             stats: Default::default(),
+            executor: Arc::new(Local::default()),
             study,
         })
     }
@@ -105,19 +111,31 @@ impl Problem {
         key: &str,
         compute: impl FnOnce() -> Result<T, CalibrationError>,
     ) -> Result<T, CalibrationError> {
-        let hash = fnv1a(key);
-        let file = self.cache_dir.join(format!("{hash:016x}.json"));
-        if let Ok(text) = std::fs::read_to_string(&file)
-            && let Ok(e) = serde_json::from_str::<Entry<T>>(&text)
-        {
-            let mut stats = self.stats.lock().expect("stats lock");
-            stats.cache_hits += 1;
-            stats.used(hash, e.wall_time_s);
-            return Ok(e.value);
+        if let Some(value) = self.lookup(key) {
+            return Ok(value);
         }
         let start = std::time::Instant::now();
         let value = compute()?;
-        let entry = Entry { wall_time_s: start.elapsed().as_secs_f64(), value };
+        self.store(key, start.elapsed().as_secs_f64(), value)
+    }
+
+    /// The result stored under `key`, if any (counted as a cache hit).
+    fn lookup<T: DeserializeOwned>(&self, key: &str) -> Option<T> {
+        let hash = fnv1a(key);
+        let file = self.cache_dir.join(format!("{hash:016x}.json"));
+        let text = std::fs::read_to_string(&file).ok()?;
+        let e = serde_json::from_str::<Entry<T>>(&text).ok()?;
+        let mut stats = self.stats.lock().expect("stats lock");
+        stats.cache_hits += 1;
+        stats.used(hash, e.wall_time_s);
+        Some(e.value)
+    }
+
+    /// Store `value`, which cost `wall_time_s` to compute, under `key` (counted as a run).
+    fn store<T: Serialize>(&self, key: &str, wall_time_s: f64, value: T) -> Result<T, CalibrationError> {
+        let hash = fnv1a(key);
+        let file = self.cache_dir.join(format!("{hash:016x}.json"));
+        let entry = Entry { wall_time_s, value };
         std::fs::write(&file, serde_json::to_string(&entry).expect("serialisable"))
             .map_err(|e| CalibrationError::Io(format!("{}: {e}", file.display())))?;
         let mut stats = self.stats.lock().expect("stats lock");
@@ -161,18 +179,13 @@ impl Problem {
     }
 
     fn judged(&self, study: &Study, speed: f64) -> Result<ImpactResult, CalibrationError> {
-        self.judged_plan(study.plan_at_speed(speed)?, &study.criteria)
-    }
-
-    fn judged_plan(&self, plan: crate::sph::Plan, criteria: &Criteria) -> Result<ImpactResult, CalibrationError> {
-        let key =
-            format!("impact|{}|{}", plan_key(&plan), serde_json::to_string(criteria).expect("criteria serialise"));
-        self.cached(&key, || Ok(impact::run(plan.clone(), criteria)?))
+        let task = Task::at_speed(study, speed)?;
+        Ok(Cached { problem: self }.impacts(std::slice::from_ref(&task), &|_| {})?.remove(0))
     }
 
     /// The window ends through the one window driver, each run judged through the cache.
     fn window_ends(&self, study: &Study) -> Result<SmoothEnds, CalibrationError> {
-        let w = window::run_with(study, &|plan| self.judged_plan(plan, &study.criteria), &|_| {})?;
+        let w = window::run_on(study, &Cached { problem: self }, &|_| {})?;
         Ok(w.smooth_ends())
     }
 
@@ -238,5 +251,41 @@ impl CostFunction for Problem {
         let outside: f64 = u.iter().map(|u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
         let r = self.residuals(&self.values(u)).map_err(|e| Error::msg(e.to_string()))?;
         Ok(r.iter().map(|r| r * r).sum::<f64>() + 1e3 * outside)
+    }
+}
+
+/// The problem's executor behind its cache: a batch's tasks found in the cache are answered from
+/// it, the rest are judged by the executor in one batch and stored.
+struct Cached<'a> {
+    problem: &'a Problem,
+}
+
+impl Cached<'_> {
+    fn key(task: &Task) -> String {
+        let criteria = serde_json::to_string(&task.criteria).expect("criteria serialise");
+        format!("impact|{}|{criteria}", plan_key(&task.plan))
+    }
+}
+
+impl Executor for Cached<'_> {
+    fn impacts(
+        &self,
+        tasks: &[Task],
+        progress: &(dyn Fn(&ImpactResult) + Sync),
+    ) -> Result<Vec<ImpactResult>, StudyError> {
+        let keys: Vec<String> = tasks.iter().map(Cached::key).collect();
+        let mut results: Vec<Option<ImpactResult>> = keys.iter().map(|k| self.problem.lookup(k)).collect();
+        let missing: Vec<usize> = (0..tasks.len()).filter(|&i| results[i].is_none()).collect();
+        let batch: Vec<Task> = missing.iter().map(|&i| tasks[i].clone()).collect();
+        for (&i, r) in missing.iter().zip(self.problem.executor.impacts(&batch, progress)?) {
+            let stored =
+                self.problem.store(&keys[i], r.wall_time_s, r).map_err(|e| StudyError::Executor(e.to_string()))?;
+            results[i] = Some(stored);
+        }
+        Ok(results.into_iter().map(|r| r.expect("every task answered")).collect())
+    }
+
+    fn name(&self) -> &'static str {
+        self.problem.executor.name()
     }
 }

@@ -1,23 +1,24 @@
 //! Commands that judge impacts of one study: `window` (the deposition window), `sweep` (a list
 //! of speeds), `compare` (shape against a profile) and `shortcuts` (what each shortcut saves).
 
-use super::{CliError, OutArgs, Parallelism, SceneArgs, input, report_impact, spinner};
+use super::{CliError, ExecutorArgs, OutArgs, Parallelism, SceneArgs, input, report_impact, spinner};
 use crate::output;
+use crate::study::executor::Task;
 use crate::study::impact::{self, ImpactResult};
-use crate::study::{StudyError, table, window};
+use crate::study::{slurm, table, window};
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
 /// The deposition window: window.json and evaluations.csv.
-pub fn window(args: &SceneArgs, out: &OutArgs, quiet: bool) -> Result<(), CliError> {
+pub fn window(args: &SceneArgs, out: &OutArgs, executor: &ExecutorArgs, quiet: bool) -> Result<(), CliError> {
     let study = args.study()?;
+    let executor = executor.executor(&study.name, Parallelism::Across)?;
     let dir = out.prepare(&study.name, "window", &["window.json", "evaluations.csv"])?;
     let start = Instant::now();
     let bar = spinner(quiet, "searching the deposition window");
-    let result = window::run(&study, &|r| report_impact(&bar, r));
+    let result = window::run_on(&study, executor.as_ref(), &|r| report_impact(&bar, r));
     bar.finish_and_clear();
     let w = result?;
     // The same window.json as `report` writes.
@@ -61,6 +62,7 @@ pub fn sweep(
     (from, to, step): (f64, f64, f64),
     out: &OutArgs,
     parallel: Parallelism,
+    executor: &ExecutorArgs,
     quiet: bool,
 ) -> Result<(), CliError> {
     if !(step > 0.0 && to >= from && from > 0.0) {
@@ -69,25 +71,16 @@ pub fn sweep(
     let study = args.study()?;
     let count = ((to - from) / step + 1e-9).floor() as usize + 1;
     let speeds: Vec<f64> = (0..count).map(|k| from + step * k as f64).collect();
-    let plans = speeds.iter().map(|&v| study.plan_at_speed(v)).collect::<Result<Vec<_>, _>>()?;
+    let tasks = speeds.iter().map(|&v| Task::at_speed(&study, v)).collect::<Result<Vec<_>, _>>()?;
+    let executor = executor.executor(&study.name, parallel)?;
     let dir = out.prepare(&study.name, "sweep", &["sweep.csv", "sweep.parquet"])?;
     let start = Instant::now();
     let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(count as u64) };
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed}").expect("valid template"));
-    let one = |plan: &crate::sph::Plan, threads: usize| -> Result<ImpactResult, StudyError> {
-        let speed_m_per_s = -plan.bodies[crate::study::observables::PARTICLE].velocity_m_per_s[1];
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool builds");
-        let r = pool
-            .install(|| impact::run(plan.clone(), &study.criteria))
-            .map_err(|error| StudyError::Simulation { speed_m_per_s, error })?;
-        report_impact(&bar, &r);
+    let results = executor.impacts(&tasks, &|r| {
+        report_impact(&bar, r);
         bar.inc(1);
-        Ok(r)
-    };
-    let results: Result<Vec<ImpactResult>, StudyError> = match parallel {
-        Parallelism::Across => plans.par_iter().map(|p| one(p, 1)).collect(),
-        Parallelism::Inside => plans.iter().map(|p| one(p, rayon::current_num_threads())).collect(),
-    };
+    });
     bar.finish_and_clear();
     let results = results?;
     write_table(&dir.join("sweep.csv"), Some(&dir.join("sweep.parquet")), &results)?;
@@ -190,4 +183,17 @@ pub fn shortcuts(args: &SceneArgs, speeds: &[f64], window: Option<&Path>, out: &
         );
     }
     Ok(())
+}
+
+/// One task of the Slurm executor (see `study::slurm::run_task`); exits 75 when it stopped on a
+/// signal after writing its checkpoint.
+pub fn task(file: &Path, threads: Option<usize>) -> Result<(), CliError> {
+    let threads =
+        threads.or_else(|| std::env::var("SLURM_CPUS_PER_TASK").ok().and_then(|v| v.parse().ok())).unwrap_or(1).max(1);
+    match slurm::run_task(file, threads) {
+        Ok(slurm::TaskEnd::Done) => Ok(()),
+        Ok(slurm::TaskEnd::Stopped { .. }) => std::process::exit(slurm::REQUEUED),
+        Err(message) if file.with_extension("error.txt").exists() => Err(CliError::Stopped(message)),
+        Err(message) => Err(CliError::Input(message)),
+    }
 }

@@ -58,7 +58,7 @@ impl From<StudyError> for CliError {
     fn from(e: StudyError) -> Self {
         match e {
             StudyError::Scene(e) => e.into(),
-            e @ StudyError::Simulation { .. } => CliError::Stopped(e.to_string()),
+            e @ (StudyError::Simulation { .. } | StudyError::Executor(_)) => CliError::Stopped(e.to_string()),
         }
     }
 }
@@ -130,6 +130,79 @@ pub struct BenchArgs {
     resolutions: Vec<u32>,
 }
 
+/// Where the independent runs of a command go (see `study::executor`, `study::slurm`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct ExecutorArgs {
+    /// `local`: this machine's threads; `slurm`: a job array per batch of runs, through
+    /// sbatch/squeue, the results read back from --slurm-work-dir. Same results either way.
+    #[arg(long, value_enum, default_value_t = ExecutorKind::Local)]
+    pub executor: ExecutorKind,
+    /// Slurm: the work folder for task files, results, checkpoints and logs, on a file system the
+    /// nodes share (default: runs/<scene name>-slurm). Reusing it resumes: tasks with a result
+    /// are not submitted again.
+    #[arg(long, value_name = "DIR")]
+    pub slurm_work_dir: Option<PathBuf>,
+    /// Slurm: partition to submit to (default: the cluster's default partition).
+    #[arg(long, value_name = "NAME")]
+    pub slurm_partition: Option<String>,
+    /// Slurm: time limit of each task, in sbatch's formats (e.g. 30, 1:00:00). A task near its
+    /// limit checkpoints and is requeued.
+    #[arg(long, value_name = "TIME")]
+    pub slurm_time: Option<String>,
+    /// Slurm: CPUs (and threads) per task.
+    #[arg(long, default_value_t = 1)]
+    pub slurm_cpus_per_task: u32,
+    /// Slurm: a further sbatch argument, passed through (repeatable), e.g. --slurm-arg=--account=me.
+    #[arg(long = "slurm-arg", value_name = "ARG", allow_hyphen_values = true)]
+    pub slurm_args: Vec<String>,
+    /// Slurm: resubmissions of a task that ended without a result.
+    #[arg(long, default_value_t = 2)]
+    pub slurm_retries: u32,
+    /// Slurm: seconds before the time limit at which a task checkpoints and requeues itself.
+    #[arg(long, default_value_t = 60)]
+    pub slurm_grace_s: u32,
+}
+
+/// Which executor (`--executor`).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExecutorKind {
+    Local,
+    Slurm,
+}
+
+impl ExecutorArgs {
+    /// The executor asked for; `local` runs across (one thread per run) or inside (all threads
+    /// per run, one at a time). A Slurm cluster is checked here, before anything is written.
+    pub fn executor(
+        &self,
+        study_name: &str,
+        parallel: Parallelism,
+    ) -> Result<std::sync::Arc<dyn crate::study::executor::Executor + Send + Sync>, CliError> {
+        use crate::study::{executor::Local, slurm};
+        Ok(match self.executor {
+            ExecutorKind::Local => std::sync::Arc::new(Local { across: parallel == Parallelism::Across }),
+            ExecutorKind::Slurm => {
+                let exe = std::env::current_exe().map_err(|e| input(format!("cannot find this binary: {e}")))?;
+                let settings = slurm::Settings {
+                    work_dir: self
+                        .slurm_work_dir
+                        .clone()
+                        .unwrap_or_else(|| Path::new("runs").join(format!("{study_name}-slurm"))),
+                    partition: self.slurm_partition.clone(),
+                    time: self.slurm_time.clone(),
+                    cpus_per_task: self.slurm_cpus_per_task,
+                    extra: self.slurm_args.clone(),
+                    retries: self.slurm_retries,
+                    grace_s: self.slurm_grace_s,
+                    poll: std::time::Duration::from_millis(500),
+                    exe,
+                };
+                std::sync::Arc::new(slurm::Slurm::new(settings).map_err(|e| input(format!("--executor slurm: {e}")))?)
+            }
+        })
+    }
+}
+
 /// Where a multi-run command spends its threads (one level of parallelism at a time).
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Parallelism {
@@ -163,6 +236,8 @@ pub enum Command {
         scene: SceneArgs,
         #[command(flatten)]
         output: OutArgs,
+        #[command(flatten)]
+        executor: ExecutorArgs,
         /// No progress display.
         #[arg(long)]
         quiet: bool,
@@ -182,9 +257,11 @@ pub enum Command {
         step: f64,
         #[command(flatten)]
         output: OutArgs,
-        /// Parallelism: across speeds (one thread per run) or inside each run.
+        /// Parallelism: across speeds (one thread per run) or inside each run (local executor).
         #[arg(long, value_enum, default_value_t = Parallelism::Across)]
         parallel: Parallelism,
+        #[command(flatten)]
+        executor: ExecutorArgs,
         /// No progress display.
         #[arg(long)]
         quiet: bool,
@@ -277,6 +354,19 @@ pub enum Command {
         /// Continue in a folder that holds an earlier run (its cache is reused).
         #[arg(long)]
         resume: bool,
+        #[command(flatten)]
+        executor: ExecutorArgs,
+    },
+    /// Run one task file of the Slurm executor (what each array task runs): judge its impact and
+    /// write ID.result.json beside it (ID.error.txt when the run stops with a diagnosis). It
+    /// continues from ID.checkpoint.bin when there is one; on SIGUSR1 it checkpoints and asks
+    /// Slurm to requeue it (exit 75), on SIGTERM it checkpoints and exits (75).
+    Task {
+        /// The task file, WORK/tasks/ID.json.
+        file: PathBuf,
+        /// Threads (default: $SLURM_CPUS_PER_TASK, else 1). Results are identical at any count.
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// What each shortcut saves and changes: free flight coasted, early stop, heat conduction
     /// dropped, each against a run without it at each speed, plus bisection against a sweep.
@@ -353,9 +443,9 @@ pub fn main() -> i32 {
         Command::Run { scene, output, checkpoint, threads, quiet } => {
             run::run(&scene, &output, &checkpoint, threads, quiet)
         }
-        Command::Window { scene, output, quiet } => impacts::window(&scene, &output, quiet),
-        Command::Sweep { scene, from, to, step, output, parallel, quiet } => {
-            impacts::sweep(&scene, (from, to, step), &output, parallel, quiet)
+        Command::Window { scene, output, executor, quiet } => impacts::window(&scene, &output, &executor, quiet),
+        Command::Sweep { scene, from, to, step, output, parallel, executor, quiet } => {
+            impacts::sweep(&scene, (from, to, step), &output, parallel, &executor, quiet)
         }
         Command::Trends { scene, speeds, diameters, after_contact_s, output } => {
             ladders::trends(&scene, &speeds, &diameters, after_contact_s, &output)
@@ -371,7 +461,8 @@ pub fn main() -> i32 {
         Command::Converge { scene, resolutions, after_contact_s, observables, window: false, output } => {
             ladders::converge(&scene, &resolutions, after_contact_s, &observables, &output)
         }
-        Command::Calibrate { scene, out, resume } => reports::calibrate(&scene, out, resume),
+        Command::Calibrate { scene, out, resume, executor } => reports::calibrate(&scene, out, resume, &executor),
+        Command::Task { file, threads } => impacts::task(&file, threads),
         Command::Shortcuts { scene, speeds, window, output } => {
             impacts::shortcuts(&scene, &speeds, window.as_deref(), &output)
         }

@@ -115,6 +115,7 @@ fn calibration_error(e: calibrate::CalibrationError) -> CliError {
         calibrate::CalibrationError::Invalid(m) => CliError::Input(m),
         calibrate::CalibrationError::Io(m) => CliError::Output(m),
         e @ calibrate::CalibrationError::Simulation(_) => CliError::Stopped(e.to_string()),
+        calibrate::CalibrationError::Study(e) => e.into(),
     }
 }
 
@@ -139,10 +140,17 @@ fn calibration(path: &Path, problem: Problem, dir: &Path) -> Result<CalibrationR
 }
 
 /// One calibration: calibration.json, iterations.csv, the page and figures in the output folder.
-pub fn calibrate(args: &SceneArgs, out: Option<PathBuf>, resume: bool) -> Result<(), CliError> {
+pub fn calibrate(
+    args: &SceneArgs,
+    out: Option<PathBuf>,
+    resume: bool,
+    executor: &super::ExecutorArgs,
+) -> Result<(), CliError> {
     let study = args.study()?;
     let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{}-calibration", study.name)));
-    let problem = Problem::from_study(study, &out.join("cache")).map_err(calibration_error)?;
+    let executor = executor.executor(&study.name, super::Parallelism::Across)?;
+    let mut problem = Problem::from_study(study, &out.join("cache")).map_err(calibration_error)?;
+    problem.executor = executor;
     if !resume {
         output::prepare_dir(&out, false, &[], &[])
             .map_err(|e| CliError::Output(format!("{e} (or pass --resume to continue the run there)")))?;

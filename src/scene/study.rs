@@ -36,7 +36,7 @@ pub enum Judgement {
 }
 
 /// How an impact is judged (the scene's `[deposition]` section; see `study::impact`).
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, serde::Deserialize, PartialEq)]
 pub struct Criteria {
     /// Which judgement decides the outcome.
     pub judgement: Judgement,
@@ -180,6 +180,12 @@ impl Study {
     /// Lattice cells across the particle.
     pub fn particles_per_diameter(&self) -> u32 {
         self.scene.resolution.particles_per_diameter
+    }
+
+    /// The scene as written, with `--set` and [`Study::with`] values applied: what resolves to
+    /// this study again ([`Study::from_scene`]).
+    pub fn scene(&self) -> &raw::Scene {
+        &self.scene
     }
 
     /// The cohesive zone, if any.

@@ -111,6 +111,7 @@ pub struct ImpactResult {
 }
 
 /// The particle's contact surface, tracked during a run.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Surface {
     /// Whether each particle has been in contact with the substrate.
     pub ever: Vec<bool>,
@@ -206,117 +207,206 @@ pub fn run(plan: Plan, criteria: &Criteria) -> Result<ImpactResult, SimulationEr
 
 /// [`run`], also handing back the simulation in its final state (for its ledgers and invariants).
 pub fn run_with_simulation(plan: Plan, criteria: &Criteria) -> Result<(Simulation, ImpactResult), SimulationError> {
-    let start = Instant::now();
-    let speed = -plan.bodies[PARTICLE].velocity_m_per_s[1];
-    let spacing = plan.bodies[PARTICLE].spacing_m;
-    let threshold = criteria.threshold_spacings * spacing;
-    let mut sim = Simulation::new(plan);
-    let n = sim.particles.len();
-    let mut surface = Surface::new(n);
-    if criteria.skip_free_flight {
-        let t = sim.free_flight_time();
-        if t > 0.0 {
-            sim.coast(t);
+    let mut judging = Judging::new(plan, *criteria);
+    while !judging.advance()? {}
+    Ok(judging.finish())
+}
+
+/// A judged impact in progress, advanced one step at a time, so that it can be checkpointed
+/// between two steps and continued ([`Judging::checkpoint`], [`Judging::restore`]) with the same
+/// outcome, bit for bit.
+pub struct Judging {
+    sim: Simulation,
+    criteria: Criteria,
+    /// Judge's state, kept by a checkpoint.
+    judge: JudgeState,
+    /// Wall time of this process's share of the run.
+    start: Instant,
+}
+
+/// What the judgement has gathered so far: the contact surface, the separation tracker, the
+/// seed judgement's early-stop results, and the wall time of earlier parts of the run.
+#[derive(Serialize, Deserialize)]
+struct JudgeState {
+    surface: Surface,
+    tracker: Option<Tracker>,
+    verdict: Verdict,
+    extrapolated: Option<f64>,
+    stopped_early: bool,
+    earlier_wall_s: f64,
+}
+
+/// A [`Judging`] at a step boundary (see `sph::checkpoint`).
+#[derive(Serialize, Deserialize)]
+pub struct JudgingCheckpoint {
+    sim: crate::sph::checkpoint::Checkpoint,
+    criteria: Criteria,
+    judge: JudgeState,
+}
+
+impl Judging {
+    /// A judged impact of `plan` at t = 0 (its free flight coasted when the criteria say so).
+    pub fn new(plan: Plan, criteria: Criteria) -> Self {
+        let mut sim = Simulation::new(plan);
+        let surface = Surface::new(sim.particles.len());
+        if criteria.skip_free_flight {
+            let t = sim.free_flight_time();
+            if t > 0.0 {
+                sim.coast(t);
+            }
         }
+        let judge = JudgeState {
+            surface,
+            tracker: None,
+            verdict: Verdict::Open,
+            extrapolated: None,
+            stopped_early: false,
+            earlier_wall_s: 0.0,
+        };
+        Judging { sim, criteria, judge, start: Instant::now() }
     }
-    let mut stopped_early = false;
-    let mut extrapolated = None;
-    let mut tracker: Option<Tracker> = None;
-    let mut verdict = Verdict::Open;
-    loop {
-        let seen = surface.update(&sim);
+
+    /// The simulation as it stands.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// Look at the current state and, unless the outcome is taken now, take one step. `true`:
+    /// the outcome is taken, call [`Judging::finish`].
+    pub fn advance(&mut self) -> Result<bool, SimulationError> {
+        let (sim, criteria, j) = (&mut self.sim, &self.criteria, &mut self.judge);
+        let seen = j.surface.update(sim);
         match criteria.judgement {
             Judgement::ReboundDistance => {
-                if let Some(tc) = surface.contact_time_s
+                if let Some(tc) = j.surface.contact_time_s
                     && sim.time_s >= tc + criteria.observe_after_contact_s
                 {
-                    break;
+                    return Ok(true);
                 }
-                if criteria.early_stop && surface.contact_time_s.is_some() && !seen.interacting && sim.step % 10 == 0 {
+                if criteria.early_stop && j.surface.contact_time_s.is_some() && !seen.interacting && sim.step % 10 == 0
+                {
                     let bonded = sim.bonds.as_ref().is_some_and(|b| b.counts.active > 0);
-                    let (_, v_p) = diagnostics::body_centre(&sim, PARTICLE);
+                    let (_, v_p) = diagnostics::body_centre(sim, PARTICLE);
                     // The substrate's bottom is fixed, so the lab frame is its rest frame.
                     let separating = v_p.y;
                     if !bonded && separating > 0.0 {
-                        let d = surface.rebound_distance(&sim);
-                        if d > threshold {
-                            let t_obs = surface.contact_time_s.unwrap() + criteria.observe_after_contact_s;
-                            extrapolated = Some(d + separating * (t_obs - sim.time_s).max(0.0));
-                            stopped_early = true;
-                            break;
+                        let d = j.surface.rebound_distance(sim);
+                        if d > threshold(sim, criteria) {
+                            let t_obs = j.surface.contact_time_s.unwrap() + criteria.observe_after_contact_s;
+                            j.extrapolated = Some(d + separating * (t_obs - sim.time_s).max(0.0));
+                            j.stopped_early = true;
+                            return Ok(true);
                         }
                     }
                 }
             }
             Judgement::Separation => {
-                if let Some(tc) = surface.contact_time_s {
-                    let t = tracker.get_or_insert_with(|| {
-                        let t = Tracker::new(&sim, criteria.separation, tc);
+                if let Some(tc) = j.surface.contact_time_s {
+                    let t = j.tracker.get_or_insert_with(|| {
+                        let t = Tracker::new(sim, criteria.separation, tc);
                         // The cap, not the scene's end time, bounds a judged run.
                         sim.plan.time.end_time_s = sim.plan.time.end_time_s.max(tc + t.cap_s());
                         t
                     });
                     let at_cap = sim.time_s - tc >= t.cap_s() * (1.0 - 1e-12);
                     if sim.step % CHECK_EVERY == 0 || at_cap || sim.finished() {
-                        verdict = t.check(&sim);
-                        if verdict != Verdict::Open && (criteria.early_stop || at_cap) {
-                            stopped_early = !at_cap;
-                            break;
+                        j.verdict = t.check(sim);
+                        if j.verdict != Verdict::Open && (criteria.early_stop || at_cap) {
+                            j.stopped_early = !at_cap;
+                            return Ok(true);
                         }
                     }
                 }
             }
         }
         if sim.finished() {
-            break;
+            return Ok(true);
         }
         sim.step()?;
+        Ok(false)
     }
-    let rebound = extrapolated.unwrap_or_else(|| surface.rebound_distance(&sim));
-    let obs = observables::impact(&sim);
-    let p = &sim.particles;
-    let bonded_length_m = observables::bonded_length(&sim);
-    let areas = observables::interface_areas(&sim);
-    let surface_ids: Vec<usize> = p.bodies[PARTICLE].range.clone().filter(|&i| surface.ever[i]).collect();
-    let interface_max_temperature_k =
-        p.state.temperature.as_ref().map(|t| surface_ids.iter().map(|&i| t[i]).fold(f64::NEG_INFINITY, f64::max));
-    let interface_max_plastic_strain =
-        p.state.eps_p.as_ref().map_or(0.0, |e| surface_ids.iter().map(|&i| e[i]).fold(0.0, f64::max));
-    let (_, v_p) = diagnostics::body_centre(&sim, PARTICLE);
-    let outcome = match criteria.judgement {
-        Judgement::ReboundDistance if rebound > threshold && bonded_length_m == 0.0 => Outcome::Rebounded,
-        Judgement::ReboundDistance => Outcome::Deposited,
-        Judgement::Separation => match verdict {
-            Verdict::Rebounded => Outcome::Rebounded,
-            Verdict::Deposited => Outcome::Deposited,
-            Verdict::Undecided | Verdict::Open => Outcome::Undecided,
-        },
-    };
-    let result = ImpactResult {
-        speed_m_per_s: speed,
-        outcome,
-        rebound_distance_m: rebound,
-        rebound_distance_extrapolated: extrapolated.is_some(),
-        rebound_threshold_m: threshold,
-        contact_time_s: surface.contact_time_s,
-        observed_at_s: sim.time_s,
-        stopped_early,
-        restitution: v_p.y / speed,
-        bonded_length_m,
-        contact_area_m2: areas.map(|a| a.0),
-        bonded_area_m2: areas.map(|a| a.1),
-        bonded_fraction: areas.filter(|a| a.0 > 0.0).map(|a| a.1 / a.0),
-        separation: tracker.as_ref().map(Tracker::budget),
-        bonds: sim.bonds.as_ref().map(|b| b.counts),
-        flattening_ratio: obs.flattening_ratio,
-        height_ratio: obs.height_ratio,
-        crater_depth_m: obs.crater_depth_m,
-        interface_max_temperature_k,
-        interface_max_plastic_strain,
-        energy: diagnostics::energy(&sim),
-        particles: n,
-        steps: sim.step,
-        wall_time_s: start.elapsed().as_secs_f64(),
-    };
-    Ok((sim, result))
+
+    /// The state between two steps, for [`Judging::restore`].
+    pub fn checkpoint(&self) -> JudgingCheckpoint {
+        let judge = JudgeState {
+            surface: self.judge.surface.clone(),
+            tracker: self.judge.tracker.clone(),
+            earlier_wall_s: self.judge.earlier_wall_s + self.start.elapsed().as_secs_f64(),
+            ..self.judge
+        };
+        JudgingCheckpoint { sim: crate::sph::checkpoint::Checkpoint::of(&self.sim), criteria: self.criteria, judge }
+    }
+
+    /// Continue a judged impact of `plan` from `kept` (`path` names it in errors).
+    pub fn restore(
+        plan: Plan,
+        kept: JudgingCheckpoint,
+        path: &std::path::Path,
+    ) -> Result<Self, crate::sph::checkpoint::CheckpointError> {
+        let end = kept.sim.end_time_s;
+        let mut sim = kept.sim.restore(plan, path)?;
+        sim.plan.time.end_time_s = end;
+        Ok(Judging { sim, criteria: kept.criteria, judge: kept.judge, start: Instant::now() })
+    }
+
+    /// The judged result, and the simulation in its final state.
+    pub fn finish(self) -> (Simulation, ImpactResult) {
+        let Judging { sim, criteria, judge, start } = self;
+        let JudgeState { surface, tracker, verdict, extrapolated, stopped_early, earlier_wall_s } = judge;
+        let speed = -sim.plan.bodies[PARTICLE].velocity_m_per_s[1];
+        let threshold = threshold(&sim, &criteria);
+        let n = sim.particles.len();
+        let rebound = extrapolated.unwrap_or_else(|| surface.rebound_distance(&sim));
+        let obs = observables::impact(&sim);
+        let p = &sim.particles;
+        let bonded_length_m = observables::bonded_length(&sim);
+        let areas = observables::interface_areas(&sim);
+        let surface_ids: Vec<usize> = p.bodies[PARTICLE].range.clone().filter(|&i| surface.ever[i]).collect();
+        let interface_max_temperature_k =
+            p.state.temperature.as_ref().map(|t| surface_ids.iter().map(|&i| t[i]).fold(f64::NEG_INFINITY, f64::max));
+        let interface_max_plastic_strain =
+            p.state.eps_p.as_ref().map_or(0.0, |e| surface_ids.iter().map(|&i| e[i]).fold(0.0, f64::max));
+        let (_, v_p) = diagnostics::body_centre(&sim, PARTICLE);
+        let outcome = match criteria.judgement {
+            Judgement::ReboundDistance if rebound > threshold && bonded_length_m == 0.0 => Outcome::Rebounded,
+            Judgement::ReboundDistance => Outcome::Deposited,
+            Judgement::Separation => match verdict {
+                Verdict::Rebounded => Outcome::Rebounded,
+                Verdict::Deposited => Outcome::Deposited,
+                Verdict::Undecided | Verdict::Open => Outcome::Undecided,
+            },
+        };
+        let result = ImpactResult {
+            speed_m_per_s: speed,
+            outcome,
+            rebound_distance_m: rebound,
+            rebound_distance_extrapolated: extrapolated.is_some(),
+            rebound_threshold_m: threshold,
+            contact_time_s: surface.contact_time_s,
+            observed_at_s: sim.time_s,
+            stopped_early,
+            restitution: v_p.y / speed,
+            bonded_length_m,
+            contact_area_m2: areas.map(|a| a.0),
+            bonded_area_m2: areas.map(|a| a.1),
+            bonded_fraction: areas.filter(|a| a.0 > 0.0).map(|a| a.1 / a.0),
+            separation: tracker.as_ref().map(Tracker::budget),
+            bonds: sim.bonds.as_ref().map(|b| b.counts),
+            flattening_ratio: obs.flattening_ratio,
+            height_ratio: obs.height_ratio,
+            crater_depth_m: obs.crater_depth_m,
+            interface_max_temperature_k,
+            interface_max_plastic_strain,
+            energy: diagnostics::energy(&sim),
+            particles: n,
+            steps: sim.step,
+            wall_time_s: earlier_wall_s + start.elapsed().as_secs_f64(),
+        };
+        (sim, result)
+    }
+}
+
+/// The seed judgement's rebound threshold (m): `threshold_spacings` particle spacings.
+fn threshold(sim: &Simulation, criteria: &Criteria) -> f64 {
+    criteria.threshold_spacings * sim.plan.bodies[PARTICLE].spacing_m
 }

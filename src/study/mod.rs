@@ -4,12 +4,14 @@
 pub mod bench;
 pub mod case_a;
 pub mod converge;
+pub mod executor;
 pub mod impact;
 pub mod observables;
 pub mod profile;
 pub mod reference;
 pub mod separation;
 pub mod shortcuts;
+pub mod slurm;
 pub mod stress;
 pub mod table;
 pub mod trends;
@@ -25,4 +27,8 @@ pub enum StudyError {
     Scene(#[from] SceneError),
     #[error("at {speed_m_per_s} m/s: {error}")]
     Simulation { speed_m_per_s: f64, error: SimulationError },
+    /// An executor could not run a batch, or one of its tasks failed for good (the message says
+    /// which, with its log and how to rerun it).
+    #[error("{0}")]
+    Executor(String),
 }

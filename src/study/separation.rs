@@ -59,7 +59,7 @@ use serde::{Deserialize, Serialize};
 pub const CHECK_EVERY: u64 = 10;
 
 /// The settings of the judgement (from the scene's `[deposition]`).
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Settings {
     /// Separation speed v_s (m/s).
     pub speed_m_per_s: f64,
@@ -96,7 +96,7 @@ pub struct Budget {
 }
 
 /// What one check concluded.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Verdict {
     Rebounded,
     Deposited,
@@ -107,6 +107,7 @@ pub enum Verdict {
 }
 
 /// The judgement of one run, fed a state every check.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tracker {
     settings: Settings,
     contact_time_s: f64,

@@ -10,15 +10,14 @@
 //! 3. Each bracket is bisected until its width is at most 2 × tolerance; the end is reported as
 //!    the bracket midpoint, so it lies within ± tolerance of the change of outcome.
 //!
-//! Runs are independent, so the scan runs its speeds in parallel and the two bisections run side
-//! by side, each run on one thread (one level of parallelism). Every evaluation is kept.
+//! Runs are independent: the scan is one batch, and each bisection round is one batch holding
+//! the midpoints of both brackets, handed to an executor (`study::executor`: rayon here, each run
+//! on one thread, or a Slurm job array). Every evaluation is kept.
 
 use super::StudyError;
-use super::impact::{self, ImpactResult, Outcome};
-use super::observables::PARTICLE;
-use crate::scene::{SceneError, Study};
-use crate::sph::Plan;
-use rayon::prelude::*;
+use super::executor::{Executor, Local, Task};
+use super::impact::{ImpactResult, Outcome};
+use crate::scene::Study;
 use serde::Serialize;
 
 pub use crate::scene::study::WindowSettings;
@@ -73,45 +72,39 @@ pub fn file(study: &Study, w: &Window, wall_s: f64) -> WindowFile {
     }
 }
 
-/// Search the window of `study`: each speed's plan judged by [`impact::run`] with the study's
-/// criteria, `progress` told of every finished run. The one window driver of the CLI, the
-/// reports and (through [`run_with`]) the calibration.
+/// Search the window of `study` on this machine ([`Local`]): each speed's plan judged by
+/// [`impact::run`] with the study's criteria, `progress` told of every finished run. The one
+/// window driver of the CLI, the reports and (through [`run_on`]) the calibration.
 pub fn run(study: &Study, progress: &(dyn Fn(&ImpactResult) + Sync)) -> Result<Window, StudyError> {
-    let judge = |plan: Plan| {
-        let speed_m_per_s = -plan.bodies[PARTICLE].velocity_m_per_s[1];
-        impact::run(plan, &study.criteria).map_err(|error| StudyError::Simulation { speed_m_per_s, error })
-    };
-    run_with(study, &judge, progress)
+    run_on(study, &Local::default(), progress)
 }
 
-/// [`run`] with another judgement of a plan (the calibration's cached one). Parallelism has one
-/// rule here: the runs are the parallel level (scan speeds at once, the two bisections side by
-/// side), and each run gets a pool of one thread, whatever `judge` does.
-pub fn run_with<E: Send + From<SceneError>>(
+/// [`run`] with the runs of each round (the scan, then each bisection step of both ends at once)
+/// handed to `executor` as one batch.
+pub fn run_on(
     study: &Study,
-    judge: &(dyn Fn(Plan) -> Result<ImpactResult, E> + Sync),
+    executor: &dyn Executor,
     progress: &(dyn Fn(&ImpactResult) + Sync),
-) -> Result<Window, E> {
-    let one = |speed: f64| -> Result<ImpactResult, E> {
-        let plan = study.plan_at_speed(speed)?;
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool builds");
-        let r = pool.install(|| judge(plan))?;
-        progress(&r);
-        Ok(r)
+) -> Result<Window, StudyError> {
+    let batch = |speeds: &[f64]| -> Result<Vec<ImpactResult>, StudyError> {
+        let tasks = speeds.iter().map(|&v| Task::at_speed(study, v)).collect::<Result<Vec<_>, _>>()?;
+        executor.impacts(&tasks, progress)
     };
-    search(&study.window, &one)
+    search(&study.window, &batch)
 }
 
-/// Find the window with `eval(speed)` judging one impact (the bracketing and bisection of the
-/// module header; [`run`] wires it to a study).
-pub fn search<E: Send>(
+/// Find the window with `eval(speeds)` judging one impact per speed, in order (the bracketing
+/// and bisection of the module header; [`run_on`] wires it to a study and an executor). The scan
+/// is one batch; then each round bisects every bracket still wider than the tolerance, in one
+/// batch of one or two speeds.
+pub fn search<E>(
     settings: &WindowSettings,
-    eval: &(dyn Fn(f64) -> Result<ImpactResult, E> + Sync),
+    eval: &dyn Fn(&[f64]) -> Result<Vec<ImpactResult>, E>,
 ) -> Result<Window, E> {
     let n = settings.scan_points.max(2);
     let step = (settings.to_m_per_s - settings.from_m_per_s) / (n - 1) as f64;
     let speeds: Vec<f64> = (0..n).map(|k| settings.from_m_per_s + step * k as f64).collect();
-    let scan: Vec<ImpactResult> = speeds.par_iter().map(|&v| eval(v)).collect::<Result<_, E>>()?;
+    let scan: Vec<ImpactResult> = eval(&speeds)?;
     let mut notes = Vec::new();
     let deposits = |r: &ImpactResult| r.outcome == Outcome::Deposited;
     let first_deposit = scan.iter().position(deposits);
@@ -139,19 +132,34 @@ pub fn search<E: Send>(
         }
     }
     let tol = settings.tolerance_m_per_s;
-    let bisect = |bracket: Option<(ImpactResult, ImpactResult)>| -> Result<(Option<f64>, Vec<ImpactResult>), E> {
-        let Some((mut lo, mut hi)) = bracket else { return Ok((None, Vec::new())) };
-        let mut runs = Vec::new();
-        while hi.speed_m_per_s - lo.speed_m_per_s > 2.0 * tol {
-            let mid = eval(0.5 * (lo.speed_m_per_s + hi.speed_m_per_s))?;
-            runs.push(mid.clone());
-            if deposits(&mid) == deposits(&lo) { lo = mid } else { hi = mid }
-        }
-        Ok((Some(0.5 * (lo.speed_m_per_s + hi.speed_m_per_s)), runs))
+    let mut brackets = [cr_bracket, max_bracket];
+    let mut runs: [Vec<ImpactResult>; 2] = [Vec::new(), Vec::new()];
+    let wide = |b: &Option<(ImpactResult, ImpactResult)>| {
+        b.as_ref().is_some_and(|(lo, hi)| hi.speed_m_per_s - lo.speed_m_per_s > 2.0 * tol)
     };
-    let (cr, max) = rayon::join(|| bisect(cr_bracket), || bisect(max_bracket));
-    let (v_cr, cr_runs) = cr?;
-    let (v_max, max_runs) = max?;
+    loop {
+        let open: Vec<usize> = (0..2).filter(|&k| wide(&brackets[k])).collect();
+        if open.is_empty() {
+            break;
+        }
+        let mids: Vec<f64> = open
+            .iter()
+            .map(|&k| {
+                let (lo, hi) = brackets[k].as_ref().expect("open");
+                0.5 * (lo.speed_m_per_s + hi.speed_m_per_s)
+            })
+            .collect();
+        for (&k, mid) in open.iter().zip(eval(&mids)?) {
+            runs[k].push(mid.clone());
+            let (lo, hi) = brackets[k].as_mut().expect("open");
+            if deposits(&mid) == deposits(lo) { *lo = mid } else { *hi = mid }
+        }
+    }
+    let end = |b: &Option<(ImpactResult, ImpactResult)>| {
+        b.as_ref().map(|(lo, hi)| 0.5 * (lo.speed_m_per_s + hi.speed_m_per_s))
+    };
+    let (v_cr, v_max) = (end(&brackets[0]), end(&brackets[1]));
+    let [cr_runs, max_runs] = runs;
     let mut evaluations: Vec<ImpactResult> = scan.into_iter().chain(cr_runs).chain(max_runs).collect();
     evaluations.sort_by(|a, b| a.speed_m_per_s.total_cmp(&b.speed_m_per_s));
     let undecided: Vec<String> = evaluations

@@ -88,14 +88,18 @@ fn smooth_window_ends_are_the_margin_zeros() {
     use coldspray::study::window::{WindowSettings, search};
     let settings = WindowSettings { from_m_per_s: 300.0, to_m_per_s: 1200.0, scan_points: 7, tolerance_m_per_s: 5.0 };
     let (v1, v2) = (412.7, 640.3);
-    let eval = |v: f64| -> Result<_, ()> { Ok(common::judged(v, 1.0 + ((v1 - v).max(v - v2)) / 100.0)) };
+    let eval = |vs: &[f64]| -> Result<_, ()> {
+        Ok(vs.iter().map(|&v| common::judged(v, 1.0 + ((v1 - v).max(v - v2)) / 100.0)).collect())
+    };
     let w = search(&settings, &eval).unwrap();
     let ends = w.smooth_ends();
     eprintln!("bisection {:?} {:?}, smooth {ends:?}", w.v_cr_m_per_s, w.v_max_m_per_s);
     assert!((ends.v_cr_m_per_s - v1).abs() < 1e-9 && (ends.v_max_m_per_s - v2).abs() < 1e-9, "{ends:?}");
     assert_eq!(ends.missing_margin, 0.0);
     assert!((w.v_cr_m_per_s.unwrap() - v1).abs() <= 5.0 && (w.v_max_m_per_s.unwrap() - v2).abs() <= 5.0);
-    let none = |v: f64| -> Result<_, ()> { Ok(common::judged(v, 1.1 + (v - 700.0).abs() / 1000.0)) };
+    let none = |vs: &[f64]| -> Result<_, ()> {
+        Ok(vs.iter().map(|&v| common::judged(v, 1.1 + (v - 700.0).abs() / 1000.0)).collect())
+    };
     let ends = search(&settings, &none).unwrap().smooth_ends();
     assert_eq!((ends.v_cr_m_per_s, ends.v_max_m_per_s), (750.0, 750.0), "{ends:?}");
     assert!((ends.missing_margin - 0.15).abs() < 1e-12, "{ends:?}");

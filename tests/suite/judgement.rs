@@ -92,13 +92,14 @@ fn bonding_by_plastic_strain_makes_a_slow_particle_rebound() {
 #[test]
 fn an_undecided_run_is_bracketed_as_not_deposited_and_named() {
     let settings = WindowSettings { from_m_per_s: 300.0, to_m_per_s: 900.0, scan_points: 4, tolerance_m_per_s: 25.0 };
-    let eval = |v: f64| -> Result<ImpactResult, ()> {
+    let one = |v: f64| {
         let mut r = common::judged(v, if v < 700.0 { 0.0 } else { 2.0 });
         if v >= 850.0 {
             r.outcome = Outcome::Undecided;
         }
-        Ok(r)
+        r
     };
+    let eval = |speeds: &[f64]| -> Result<Vec<ImpactResult>, ()> { Ok(speeds.iter().map(|&v| one(v)).collect()) };
     let w = window::search(&settings, &eval).unwrap();
     assert_eq!(w.v_cr_m_per_s, None);
     let v_max = w.v_max_m_per_s.unwrap();

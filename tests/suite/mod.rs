@@ -19,6 +19,7 @@ mod restart;
 mod runs;
 mod scenes;
 mod shapes;
+mod slurm;
 mod stress;
 mod taylor;
 mod waves;
