@@ -6,7 +6,7 @@ use super::targets::{Observable, Target};
 use super::{CalibrationError, Parameter, Solver, section, targets};
 use crate::scene::{self, Study};
 use crate::study::StudyError;
-use crate::study::executor::{Executor, Local, Task};
+use crate::study::executor::{Executor, Local, Output, Task, Work};
 use crate::study::impact::{self, ImpactResult};
 use crate::study::observables;
 use crate::study::profile;
@@ -268,24 +268,32 @@ impl Cached<'_> {
 }
 
 impl Executor for Cached<'_> {
-    fn impacts(
-        &self,
-        tasks: &[Task],
-        progress: &(dyn Fn(&ImpactResult) + Sync),
-    ) -> Result<Vec<ImpactResult>, StudyError> {
-        let keys: Vec<String> = tasks.iter().map(Cached::key).collect();
-        let mut results: Vec<Option<ImpactResult>> = keys.iter().map(|k| self.problem.lookup(k)).collect();
+    /// Judged impacts are looked up in the cache (the same keys as before the executor seam, so
+    /// caches written earlier are replayed); other work is passed through.
+    fn run(&self, tasks: &[Task], progress: &(dyn Fn(&Output) + Sync)) -> Result<Vec<Output>, StudyError> {
+        let keys: Vec<Option<String>> = tasks.iter().map(|t| (t.work == Work::Judge).then(|| Cached::key(t))).collect();
+        let mut results: Vec<Option<Output>> = keys
+            .iter()
+            .map(|k| k.as_ref().and_then(|k| self.problem.lookup::<ImpactResult>(k)).map(Output::Impact))
+            .collect();
         let missing: Vec<usize> = (0..tasks.len()).filter(|&i| results[i].is_none()).collect();
         let batch: Vec<Task> = missing.iter().map(|&i| tasks[i].clone()).collect();
-        for (&i, r) in missing.iter().zip(self.problem.executor.impacts(&batch, progress)?) {
-            let stored =
-                self.problem.store(&keys[i], r.wall_time_s, r).map_err(|e| StudyError::Executor(e.to_string()))?;
-            results[i] = Some(stored);
+        for (&i, out) in missing.iter().zip(self.problem.executor.run(&batch, progress)?) {
+            results[i] = Some(match (&keys[i], out) {
+                (Some(key), Output::Impact(r)) => Output::Impact(
+                    self.problem.store(key, r.wall_time_s, r).map_err(|e| StudyError::Executor(e.to_string()))?,
+                ),
+                (_, other) => other,
+            });
         }
         Ok(results.into_iter().map(|r| r.expect("every task answered")).collect())
     }
 
     fn name(&self) -> &'static str {
         self.problem.executor.name()
+    }
+
+    fn threads_per_run(&self) -> usize {
+        self.problem.executor.threads_per_run()
     }
 }

@@ -3,13 +3,12 @@
 //! `bench` (timing, with its scaling ladder). Every variant is made by `Study::with` and checked
 //! before the first run starts, so a bad grid fails at once with nothing written.
 
-use super::{BenchArgs, CliError, OutArgs, SceneArgs, input, say, spinner};
+use super::{BenchArgs, CliError, ExecutorArgs, OutArgs, Parallelism, SceneArgs, input, say, spinner};
 use crate::output;
 use crate::scene::Study;
-use crate::sph::Plan;
+use crate::study::executor::{Task, Work};
 use crate::study::{table, window};
 use serde::Serialize;
-use std::collections::BTreeMap;
 
 /// The study's name with the `--set` overrides it runs with (for page titles).
 fn titled(study: &Study, overrides: &[String]) -> String {
@@ -20,26 +19,30 @@ fn titled(study: &Study, overrides: &[String]) -> String {
     }
 }
 
-/// The plans of every variant, resolved before anything runs, keyed by the variant's values.
-fn variants<K: Ord + Copy>(
+/// The task of every variant, resolved before anything runs: `values(k)` the scene values of
+/// variant `k`, `work` what its task computes.
+fn variants<K: Copy>(
     study: &Study,
     keys: impl IntoIterator<Item = K>,
     values: impl Fn(K) -> Vec<(&'static str, f64)>,
-) -> Result<BTreeMap<K, Plan>, CliError> {
-    let mut plans = BTreeMap::new();
+    work: impl Fn(K) -> Work,
+) -> Result<Vec<(K, Task)>, CliError> {
+    let mut tasks = Vec::new();
     for k in keys {
-        plans.insert(k, study.with(&values(k))?.plan);
+        tasks.push((k, Task::new(&study.with(&values(k))?, None, work(k))?));
     }
-    Ok(plans)
-}
-
-/// A grid key made of floats, ordered by their bits (the values are only looked up again).
-fn bits<const N: usize>(v: [f64; N]) -> [u64; N] {
-    v.map(f64::to_bits)
+    Ok(tasks)
 }
 
 /// The Dykhuizen et al. (1999) trends: trends.json and trends.csv.
-pub fn trends(args: &SceneArgs, speeds: &[f64], diameters: &[f64], after: f64, out: &OutArgs) -> Result<(), CliError> {
+pub fn trends(
+    args: &SceneArgs,
+    speeds: &[f64],
+    diameters: &[f64],
+    after: f64,
+    out: &OutArgs,
+    executor: &ExecutorArgs,
+) -> Result<(), CliError> {
     let study = args.study()?;
     if speeds.len() < 2 || diameters.is_empty() || speeds.iter().chain(diameters).any(|v| !(*v > 0.0)) || !(after > 0.0)
     {
@@ -47,16 +50,18 @@ pub fn trends(args: &SceneArgs, speeds: &[f64], diameters: &[f64], after: f64, o
             "--speeds needs two or more positive speeds, --diameters one or more positive diameters, --after-contact-s > 0",
         ));
     }
-    let grid = diameters.iter().flat_map(|&d| speeds.iter().map(move |&v| bits([v, d])));
-    let plans = variants(&study, grid, |k| {
-        vec![("particle.velocity_m_per_s", f64::from_bits(k[0])), ("particle.diameter_m", f64::from_bits(k[1]))]
-    })?;
+    let cases = variants(
+        &study,
+        crate::study::trends::grid(speeds, diameters),
+        |(v, d)| vec![("particle.velocity_m_per_s", v), ("particle.diameter_m", d)],
+        |_| Work::PastContact { after_contact_s: after },
+    )?;
+    let executor = executor.executor(&study.name, Parallelism::Across)?;
     let dir = out.prepare(&study.name, "trends", &["trends.json", "trends.csv"])?;
-    let plan_for = |v: f64, d: f64| plans[&bits([v, d])].clone();
     let bar = spinner(false, &format!("{} cases", speeds.len() * diameters.len()));
-    let result = crate::study::trends::run(speeds, diameters, after, &plan_for);
+    let result = crate::study::trends::run_on(executor.as_ref(), &cases, speeds, diameters);
     bar.finish_and_clear();
-    let t = result.map_err(|e| CliError::Stopped(e.to_string()))?;
+    let t = result?;
     let csv = dir.join("trends.csv");
     let table_error =
         |e: polars::prelude::PolarsError| output::OutputError::Table { path: csv.clone(), message: e.to_string() };
@@ -77,6 +82,7 @@ pub fn converge(
     after: f64,
     names: &[String],
     out: &OutArgs,
+    executor: &ExecutorArgs,
 ) -> Result<(), CliError> {
     let study = args.study()?;
     let followed = names
@@ -90,17 +96,23 @@ pub fn converge(
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let plans =
-        variants(&study, resolutions.iter().copied(), |n| vec![("resolution.particles_per_diameter", n as f64)])?;
     if resolutions.windows(2).any(|w| w[1] <= w[0]) || !(after > 0.0) {
         return Err(input("--resolutions must increase and --after-contact-s be > 0"));
     }
+    let ladder = variants(
+        &study,
+        resolutions.iter().copied(),
+        |n| vec![("resolution.particles_per_diameter", n as f64)],
+        |_| Work::PastContact { after_contact_s: after },
+    )?;
+    // One level after another on all threads here, so that each level's wall time is that of a
+    // whole machine (the ladder is run time against error).
+    let executor = executor.executor(&study.name, Parallelism::Inside)?;
     let dir = out.prepare(&study.name, "converge", &["converge.json", "README.md", "converge.png", "converge.svg"])?;
-    let plan_for = |n: u32| plans[&n].clone();
     let bar = spinner(false, &format!("{} resolutions", resolutions.len()));
-    let result = crate::study::converge::run(resolutions, after, &followed, &plan_for);
+    let result = crate::study::converge::run_on(executor.as_ref(), &ladder, &followed);
     bar.finish_and_clear();
-    let c = result.map_err(|e| CliError::Stopped(e.to_string()))?;
+    let c = result?;
     for l in &c.levels {
         eprintln!(
             "{:>4} cells: {:>7} particles, {:>6} steps, {:>7.1} s, {:?}",
@@ -116,7 +128,12 @@ pub fn converge(
 }
 
 /// The window over a resolution ladder: window_converge.json and README.md.
-pub fn converge_window(args: &SceneArgs, resolutions: &[u32], out: &OutArgs) -> Result<(), CliError> {
+pub fn converge_window(
+    args: &SceneArgs,
+    resolutions: &[u32],
+    out: &OutArgs,
+    executor: &ExecutorArgs,
+) -> Result<(), CliError> {
     let study = args.study()?;
     if resolutions.windows(2).any(|w| w[1] <= w[0]) {
         return Err(input("--resolutions must increase"));
@@ -125,13 +142,14 @@ pub fn converge_window(args: &SceneArgs, resolutions: &[u32], out: &OutArgs) -> 
         .iter()
         .map(|&n| study.with(&[("resolution.particles_per_diameter", n as f64)]).map(|s| (n, s)))
         .collect::<Result<Vec<_>, _>>()?;
+    let executor = executor.executor(&study.name, Parallelism::Across)?;
     let dir = out.prepare(&study.name, "window-converge", &["window_converge.json", "README.md"])?;
     let bar = spinner(false, "window searches");
     let mut levels = Vec::new();
     for (n, level) in &ladder {
         bar.set_message(format!("window search at {n} cells across"));
         let start = std::time::Instant::now();
-        let w = window::run(level, &|_| {}).inspect_err(|_| bar.finish_and_clear())?;
+        let w = window::run_on(level, executor.as_ref(), &|_| {}).inspect_err(|_| bar.finish_and_clear())?;
         let wall = start.elapsed().as_secs_f64();
         say(
             &bar,
@@ -152,29 +170,36 @@ pub fn converge_window(args: &SceneArgs, resolutions: &[u32], out: &OutArgs) -> 
 }
 
 /// The stability grid: stress.json.
-pub fn stress(args: &SceneArgs, grid: &crate::study::stress::Grid, out: &OutArgs) -> Result<(), CliError> {
+pub fn stress(
+    args: &SceneArgs,
+    grid: &crate::study::stress::Grid,
+    out: &OutArgs,
+    executor: &ExecutorArgs,
+) -> Result<(), CliError> {
     let study = args.study()?;
-    let keys = grid.speeds_m_per_s.iter().flat_map(|&v| {
-        grid.courants.iter().flat_map(move |&c| {
-            grid.resolutions.iter().flat_map(move |&n| grid.end_times_s.iter().map(move |&t| bits([v, c, n as f64, t])))
-        })
-    });
-    let plans = variants(&study, keys, |k| {
-        let [v, c, n, t] = k.map(f64::from_bits);
-        vec![
-            ("particle.velocity_m_per_s", v),
-            ("time.courant", c),
-            ("resolution.particles_per_diameter", n),
-            ("time.end_time_s", t),
-            ("output.snapshot_interval_s", t),
-            ("output.history_interval_s", t),
-        ]
-    })?;
+    let cells = variants(
+        &study,
+        crate::study::stress::cells(grid),
+        |(v, c, n, t)| {
+            vec![
+                ("particle.velocity_m_per_s", v),
+                ("time.courant", c),
+                ("resolution.particles_per_diameter", n as f64),
+                ("time.end_time_s", t),
+                ("output.snapshot_interval_s", t),
+                ("output.history_interval_s", t),
+                ("time.max_steps", grid.max_steps as f64),
+            ]
+        },
+        |(_, _, n, _)| Work::StressCell { particles_per_diameter: n },
+    )?;
+    let tasks: Vec<Task> = cells.into_iter().map(|(_, t)| t).collect();
+    let executor = executor.executor(&study.name, Parallelism::Across)?;
     let dir = out.prepare(&study.name, "stress", &["stress.json"])?;
-    let plan_for = |v: f64, c: f64, n: u32, t: f64| plans[&bits([v, c, n as f64, t])].clone();
     let bar = spinner(false, "stress grid");
-    let cells = crate::study::stress::run(grid, &plan_for);
+    let cells = crate::study::stress::run_on(executor.as_ref(), &tasks);
     bar.finish_and_clear();
+    let cells = cells?;
     for c in &cells {
         eprintln!(
             "{:>6.0} m/s C={:<4} {:>3} cells {:>5.0} ns: {} ({} steps), energy {:.2e}{}, min pair {:.2} Δp, ρ/ρ0 [{:.2}, {:.2}], tensile {:.2}{}",
@@ -217,8 +242,11 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
     if args.steps == 0 || args.threads.is_empty() || args.threads.contains(&0) || args.resolutions.contains(&0) {
         return Err(input("--steps must be ≥ 1, every --threads entry ≥ 1 and every --resolutions entry ≥ 1"));
     }
-    let ladder =
-        variants(&study, args.resolutions.iter().copied(), |n| vec![("resolution.particles_per_diameter", n as f64)])?;
+    let ladder = args
+        .resolutions
+        .iter()
+        .map(|&n| Ok((n, study.with(&[("resolution.particles_per_diameter", n as f64)])?.plan)))
+        .collect::<Result<std::collections::BTreeMap<u32, crate::sph::Plan>, CliError>>()?;
     let dir = out.prepare(&study.name, "bench", &["bench.json", "scaling.csv", "scaling.png", "scaling.svg"])?;
     let bar = spinner(false, "timing the scene");
     let stopped = |e: String| CliError::Stopped(e);

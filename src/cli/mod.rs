@@ -282,6 +282,8 @@ pub enum Command {
         after_contact_s: f64,
         #[command(flatten)]
         output: OutArgs,
+        #[command(flatten)]
+        executor: ExecutorArgs,
     },
     /// Run a scene to a profile's time after first contact and compare the shape with the profile
     /// (mean and maximum boundary distance, widths and heights); writes compare.json to --out.
@@ -341,6 +343,8 @@ pub enum Command {
         window: bool,
         #[command(flatten)]
         output: OutArgs,
+        #[command(flatten)]
+        executor: ExecutorArgs,
     },
     /// Fit the scene values listed in the study's [calibration] section to its targets
     /// (Nelder–Mead, argmin); every evaluation is cached in --out/cache, so --resume continues an
@@ -403,6 +407,8 @@ pub enum Command {
         max_steps: u64,
         #[command(flatten)]
         output: OutArgs,
+        #[command(flatten)]
+        executor: ExecutorArgs,
     },
     /// Print the resolved plan of a scene (what would run) as JSON, and the passes it runs, without
     /// running it.
@@ -447,26 +453,26 @@ pub fn main() -> i32 {
         Command::Sweep { scene, from, to, step, output, parallel, executor, quiet } => {
             impacts::sweep(&scene, (from, to, step), &output, parallel, &executor, quiet)
         }
-        Command::Trends { scene, speeds, diameters, after_contact_s, output } => {
-            ladders::trends(&scene, &speeds, &diameters, after_contact_s, &output)
+        Command::Trends { scene, speeds, diameters, after_contact_s, output, executor } => {
+            ladders::trends(&scene, &speeds, &diameters, after_contact_s, &output, &executor)
         }
         Command::Compare { scene, profile, output } => impacts::compare(&scene, &profile, &output),
         Command::Report { only, out, set, data_dir } => {
             reports::report(&out, &data_dir.unwrap_or_else(materials::default_data_dir), &set, &only)
         }
         Command::Bench { bench, output } => ladders::bench(&bench, &output),
-        Command::Converge { scene, resolutions, window: true, output, .. } => {
-            ladders::converge_window(&scene, &resolutions, &output)
+        Command::Converge { scene, resolutions, window: true, output, executor, .. } => {
+            ladders::converge_window(&scene, &resolutions, &output, &executor)
         }
-        Command::Converge { scene, resolutions, after_contact_s, observables, window: false, output } => {
-            ladders::converge(&scene, &resolutions, after_contact_s, &observables, &output)
+        Command::Converge { scene, resolutions, after_contact_s, observables, window: false, output, executor } => {
+            ladders::converge(&scene, &resolutions, after_contact_s, &observables, &output, &executor)
         }
         Command::Calibrate { scene, out, resume, executor } => reports::calibrate(&scene, out, resume, &executor),
         Command::Task { file, threads } => impacts::task(&file, threads),
         Command::Shortcuts { scene, speeds, window, output } => {
             impacts::shortcuts(&scene, &speeds, window.as_deref(), &output)
         }
-        Command::Stress { scene, speeds, courants, resolutions, end_times, max_steps, output } => {
+        Command::Stress { scene, speeds, courants, resolutions, end_times, max_steps, output, executor } => {
             let grid = crate::study::stress::Grid {
                 speeds_m_per_s: speeds,
                 courants,
@@ -474,7 +480,7 @@ pub fn main() -> i32 {
                 end_times_s: end_times,
                 max_steps,
             };
-            ladders::stress(&scene, &grid, &output)
+            ladders::stress(&scene, &grid, &output, &executor)
         }
         Command::Plan { scene } => run::plan(&scene),
         Command::Params => {

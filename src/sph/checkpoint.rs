@@ -12,8 +12,8 @@
 //!
 //! A checkpoint names its plan by a hash of [`plan_key`] with the end time left out (a finished
 //! run may be continued to a later end time); restoring it onto another plan is refused.
-//! Encoding: a header line, then the state in bincode's standard encoding (floats as their bits,
-//! so exactly).
+//! Encoding: a header line, then the state in CBOR (RFC 8949, `ciborium`): self-describing, so
+//! serde's optional fields work, and floats exact, infinities and NaN included (JSON has neither).
 
 use super::body::State;
 use super::contact::cohesive_zone::BondHistory;
@@ -23,8 +23,8 @@ use super::tensor::Vec2;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// First line of every checkpoint file.
-const MAGIC: &[u8] = b"coldspray checkpoint\n";
+/// First line of every checkpoint file (and of the Slurm executor's result files).
+const MAGIC: &[u8] = b"coldspray binary state\n";
 /// Version of the encoding below; bumped when [`Checkpoint`] changes.
 pub const FORMAT: u32 = 1;
 
@@ -162,18 +162,19 @@ impl Checkpoint {
 /// Encode `value` with its header (see the module header).
 pub fn encode<T: Serialize>(value: &T) -> Vec<u8> {
     let mut bytes = MAGIC.to_vec();
-    bytes.extend(bincode::serde::encode_to_vec(value, bincode::config::standard()).expect("checkpoint state encodes"));
+    ciborium::into_writer(value, &mut bytes).expect("state encodes into memory");
     bytes
 }
 
 /// Decode what [`encode`] wrote (`path` names it in errors).
 pub fn decode<T: for<'de> Deserialize<'de>>(bytes: &[u8], path: &Path) -> Result<T, CheckpointError> {
     let invalid = |message: String| CheckpointError::Invalid { path: path.to_path_buf(), message };
-    let body = bytes.strip_prefix(MAGIC).ok_or_else(|| invalid("not a coldspray checkpoint".into()))?;
-    let (value, used) = bincode::serde::decode_from_slice(body, bincode::config::standard())
+    let body = bytes.strip_prefix(MAGIC).ok_or_else(|| invalid("not a coldspray checkpoint or result file".into()))?;
+    let mut reader = body;
+    let value = ciborium::from_reader(&mut reader)
         .map_err(|e| invalid(format!("unreadable checkpoint (written by another version?): {e}")))?;
-    if used != body.len() {
-        return Err(invalid(format!("{} bytes after the checkpoint", body.len() - used)));
+    if !reader.is_empty() {
+        return Err(invalid(format!("{} bytes after the checkpoint", reader.len())));
     }
     Ok(value)
 }

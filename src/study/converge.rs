@@ -10,11 +10,12 @@
 //! so; when they change sign and do not shrink, or p is not in (0.2, 8), no estimate is given.
 //! Errors of every resolution are then |f − f∞|.
 
-use super::impact;
+use super::StudyError;
+use super::executor::{Executor, Local, Output, Task, Work, batch};
+use super::impact::Criteria;
 use super::observables;
-use crate::sph::{Plan, SimulationError};
+use crate::sph::Plan;
 use serde::Serialize;
-use std::time::Instant;
 
 /// One resolution of the ladder.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -94,30 +95,47 @@ pub fn richardson(n: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, String
     (Some(p), Some(f[2] + d32 / (r32.powf(p) - 1.0)), note)
 }
 
-/// Run the ladder: `plan_for(n)` builds the plan at n cells across; shapes are taken
-/// `after_contact_s` after first contact.
+/// Run the ladder on this machine, one level after another on all threads: `plan_for(n)` builds
+/// the plan at n cells across; shapes are taken `after_contact_s` after first contact.
 pub fn run(
     resolutions: &[u32],
     after_contact_s: f64,
     observables: &[&'static observables::Observable],
     plan_for: &dyn Fn(u32) -> Plan,
-) -> Result<Convergence, SimulationError> {
-    let mut levels = Vec::new();
-    for &n in resolutions {
-        let start = Instant::now();
-        let (sim, surface) = impact::run_past_contact(plan_for(n), after_contact_s, true)?;
-        let state = observables::State::of(&sim);
-        levels.push(Level {
-            particles_per_diameter: n,
-            particles: sim.particles.len(),
-            steps: sim.step,
-            wall_time_s: start.elapsed().as_secs_f64(),
-            threads: rayon::current_num_threads(),
-            observed_at_s: sim.time_s,
-            contact_time_s: surface.contact_time_s,
-            values: observables.iter().map(|o| (o.measure)(&state)).collect(),
-        });
-    }
+) -> Result<Convergence, StudyError> {
+    let work = Work::PastContact { after_contact_s };
+    let levels: Vec<(u32, Task)> =
+        resolutions.iter().map(|&n| (n, Task::from_plan(plan_for(n), work, Criteria::default()))).collect();
+    run_on(&Local { across: false }, &levels, observables)
+}
+
+/// Run the ladder's levels (`(cells across, task)`, coarsest first, every task a
+/// `Work::PastContact`) as one batch on `executor`.
+pub fn run_on(
+    executor: &dyn Executor,
+    ladder: &[(u32, Task)],
+    observables: &[&'static observables::Observable],
+) -> Result<Convergence, StudyError> {
+    let tasks: Vec<Task> = ladder.iter().map(|(_, t)| t.clone()).collect();
+    let after_contact_s = match tasks.first().map(|t| t.work) {
+        Some(Work::PastContact { after_contact_s }) => after_contact_s,
+        _ => 0.0,
+    };
+    let states = batch(executor, &tasks, Output::into_state)?;
+    let levels: Vec<Level> = ladder
+        .iter()
+        .zip(states)
+        .map(|((n, _), s)| Level {
+            particles_per_diameter: *n,
+            particles: s.particles,
+            steps: s.steps,
+            wall_time_s: s.wall_time_s,
+            threads: executor.threads_per_run(),
+            observed_at_s: s.time_s,
+            contact_time_s: s.contact_time_s,
+            values: observables.iter().map(|o| s.get(o.name)).collect(),
+        })
+        .collect();
     let mut estimates = Vec::new();
     if levels.len() >= 3 {
         let k = levels.len();

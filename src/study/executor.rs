@@ -1,11 +1,12 @@
-//! The one seam every batch of independent judged impacts goes through: a window scan and each
-//! bisection round, a sweep, and the window searches and judged targets of a calibration.
+//! The one seam every batch of independent simulations goes through: a window scan and each
+//! bisection round, a sweep, a convergence ladder (of shapes or of windows), the trends grid, the
+//! stress grid, and the window searches and judged targets of a calibration.
 //!
-//! A batch is a list of [`Task`]s; an [`Executor`] judges them and hands the results back in task
-//! order. Two executors: [`Local`] (rayon on this machine, the default) and
-//! [`super::slurm::Slurm`] (job arrays on a cluster). Both run the same judged impact
-//! ([`impact::run`]) on the same plan, so the answers are the same, bit for bit but for wall
-//! times (tested).
+//! A batch is a list of [`Task`]s, each a plan and its [`Work`] (judge the impact, run past
+//! contact and measure, or a stress cell); an [`Executor`] runs them and hands the [`Output`]s
+//! back in task order. Two executors: [`Local`] (rayon on this machine, the default) and
+//! [`super::slurm::Slurm`] (job arrays on a cluster). Both run the same loop ([`Running`]) on the
+//! same plan, so the answers are the same, bit for bit but for wall times (tested).
 //!
 //! A task carries its plan (what a local executor runs) and a [`Recipe`]: how another process
 //! rebuilds that plan, namely the scene as resolved input (after `--set` and every variant value)
@@ -16,19 +17,65 @@
 
 use super::StudyError;
 use super::impact::{self, Criteria, ImpactResult};
+use super::{observables, stress};
 use crate::scene::{Study, raw};
 use crate::sph::Plan;
+use crate::sph::checkpoint::CheckpointError;
 use crate::sph::plan::{fnv1a, plan_key};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
+use std::time::Instant;
 
-/// One judged impact: the plan at its speed, its criteria, and its recipe for other processes.
+/// What a task computes.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Work {
+    /// Judge the impact ([`impact::run`]): window rounds, sweeps, calibration targets.
+    Judge,
+    /// Run to `after_contact_s` after first contact, the free flight coasted, and measure every
+    /// observable of the registry (convergence ladders, trends).
+    PastContact { after_contact_s: f64 },
+    /// One cell of the stability grid ([`stress::cell`]).
+    StressCell { particles_per_diameter: u32 },
+}
+
+/// What a task gives back.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub enum Output {
+    Impact(ImpactResult),
+    State(StateValues),
+    Cell(stress::Cell),
+}
+
+/// Every registry observable of a state some time after first contact, with what the run cost.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct StateValues {
+    pub particles: usize,
+    pub steps: u64,
+    /// Time of the state (s).
+    pub time_s: f64,
+    pub contact_time_s: Option<f64>,
+    /// In the registry's order ([`observables::REGISTRY`]); NaN where not defined.
+    pub values: Vec<f64>,
+    pub wall_time_s: f64,
+}
+
+impl StateValues {
+    /// The value of the observable `name` (NaN when not defined or unknown).
+    pub fn get(&self, name: &str) -> f64 {
+        observables::REGISTRY.iter().position(|o| o.name == name).map_or(f64::NAN, |k| self.values[k])
+    }
+}
+
+/// One independent simulation: its plan, what to compute, and its recipe for other processes.
 #[derive(Clone, Debug)]
 pub struct Task {
     pub plan: Plan,
+    pub work: Work,
     pub criteria: Criteria,
-    pub recipe: Recipe,
+    /// `None` for a task made from a plan alone ([`Task::from_plan`]): it runs here only.
+    pub recipe: Option<Recipe>,
 }
 
 /// How a worker rebuilds a task's plan (see the module header).
@@ -40,8 +87,9 @@ pub struct Recipe {
     pub scene_path: PathBuf,
     /// The folder with `materials/`.
     pub data_dir: PathBuf,
-    /// Impact speed (m/s).
-    pub speed_m_per_s: f64,
+    /// Impact speed (m/s); `None`: the scene's own.
+    pub speed_m_per_s: Option<f64>,
+    pub work: Work,
     pub criteria: Criteria,
     /// FNV-1a hash of [`plan_key`] of the plan the driver resolved.
     pub plan_hash: u64,
@@ -50,28 +98,137 @@ pub struct Recipe {
 impl Task {
     /// The impact of `study` at `speed` (m/s), judged by the study's criteria.
     pub fn at_speed(study: &Study, speed: f64) -> Result<Task, crate::scene::SceneError> {
-        let plan = study.plan_at_speed(speed)?;
+        Task::new(study, Some(speed), Work::Judge)
+    }
+
+    /// `work` on the plan of `study` (a variant made by [`Study::with`], say), at `speed` when
+    /// given.
+    pub fn new(study: &Study, speed: Option<f64>, work: Work) -> Result<Task, crate::scene::SceneError> {
+        let plan = match speed {
+            Some(v) => study.plan_at_speed(v)?,
+            None => study.plan.clone(),
+        };
         let recipe = Recipe {
             scene: study.scene().clone(),
             scene_path: absolute(&study.path),
             data_dir: absolute(&study.data_dir),
             speed_m_per_s: speed,
+            work,
             criteria: study.criteria,
             plan_hash: fnv1a(&plan_key(&plan)),
         };
-        Ok(Task { plan, criteria: study.criteria, recipe })
+        Ok(Task { plan, work, criteria: study.criteria, recipe: Some(recipe) })
+    }
+
+    /// `work` on a plan made by code rather than from a study (tests, fixtures): no other
+    /// process can rebuild it, so only [`Local`] runs it.
+    pub fn from_plan(plan: Plan, work: Work, criteria: Criteria) -> Task {
+        Task { plan, work, criteria, recipe: None }
     }
 
     /// The impact speed (m/s).
     pub fn speed(&self) -> f64 {
-        self.recipe.speed_m_per_s
+        -self.plan.bodies[observables::PARTICLE].velocity_m_per_s[1]
     }
 
-    /// Judge it here, on a pool of `threads` threads (results do not depend on the count).
-    pub fn run_here(&self, threads: usize) -> Result<ImpactResult, StudyError> {
+    /// Run it here, on a pool of `threads` threads (results do not depend on the count).
+    pub fn run_here(&self, threads: usize) -> Result<Output, StudyError> {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool builds");
-        pool.install(|| impact::run(self.plan.clone(), &self.criteria))
-            .map_err(|error| StudyError::Simulation { speed_m_per_s: self.speed(), error })
+        pool.install(|| {
+            let mut run = Running::start(self.plan.clone(), self.work, self.criteria);
+            while !run.advance().map_err(|error| StudyError::Simulation { speed_m_per_s: self.speed(), error })? {}
+            Ok(run.finish())
+        })
+    }
+}
+
+/// A task in progress, one step at a time: the one loop both executors run, so that a task
+/// stopped and continued from its checkpoint gives what an uninterrupted one gives.
+pub enum Running {
+    Judge(impact::Judging),
+    PastContact(impact::PastContact, Instant),
+    Cell(stress::CellRun),
+}
+
+/// A [`Running`] at a step boundary.
+#[derive(Serialize, Deserialize)]
+pub enum RunningCheckpoint {
+    Judge(impact::JudgingCheckpoint),
+    PastContact(impact::PastContactCheckpoint, f64),
+    Cell(stress::CellCheckpoint),
+}
+
+impl Running {
+    pub fn start(plan: Plan, work: Work, criteria: Criteria) -> Self {
+        match work {
+            Work::Judge => Running::Judge(impact::Judging::new(plan, criteria)),
+            Work::PastContact { after_contact_s } => {
+                Running::PastContact(impact::PastContact::new(plan, after_contact_s, true), Instant::now())
+            }
+            Work::StressCell { particles_per_diameter } => {
+                let speed = -plan.bodies[observables::PARTICLE].velocity_m_per_s[1];
+                Running::Cell(stress::CellRun::new(plan, speed, particles_per_diameter))
+            }
+        }
+    }
+
+    /// Steps taken so far.
+    pub fn step(&self) -> u64 {
+        match self {
+            Running::Judge(j) => j.simulation().step,
+            Running::PastContact(p, _) => p.simulation().step,
+            Running::Cell(c) => c.simulation().step,
+        }
+    }
+
+    /// Advance by one step (`true`: done, call [`Running::finish`]).
+    pub fn advance(&mut self) -> Result<bool, crate::sph::SimulationError> {
+        match self {
+            Running::Judge(j) => j.advance(),
+            Running::PastContact(p, _) => p.advance(),
+            Running::Cell(c) => Ok(c.advance()),
+        }
+    }
+
+    pub fn checkpoint(&self) -> RunningCheckpoint {
+        match self {
+            Running::Judge(j) => RunningCheckpoint::Judge(j.checkpoint()),
+            Running::PastContact(p, start) => {
+                RunningCheckpoint::PastContact(p.checkpoint(), start.elapsed().as_secs_f64())
+            }
+            Running::Cell(c) => RunningCheckpoint::Cell(c.checkpoint()),
+        }
+    }
+
+    /// Continue from `kept` on `plan` (`path` names the checkpoint in errors).
+    pub fn restore(plan: Plan, kept: RunningCheckpoint, path: &std::path::Path) -> Result<Self, CheckpointError> {
+        Ok(match kept {
+            RunningCheckpoint::Judge(k) => Running::Judge(impact::Judging::restore(plan, k, path)?),
+            RunningCheckpoint::PastContact(k, wall) => {
+                let start = Instant::now() - std::time::Duration::from_secs_f64(wall);
+                Running::PastContact(impact::PastContact::restore(plan, k, path)?, start)
+            }
+            RunningCheckpoint::Cell(k) => Running::Cell(stress::CellRun::restore(plan, k, path)?),
+        })
+    }
+
+    pub fn finish(self) -> Output {
+        match self {
+            Running::Judge(j) => Output::Impact(j.finish().1),
+            Running::PastContact(p, start) => {
+                let (sim, surface) = p.finish();
+                let state = observables::State::of(&sim);
+                Output::State(StateValues {
+                    particles: sim.particles.len(),
+                    steps: sim.step,
+                    time_s: sim.time_s,
+                    contact_time_s: surface.contact_time_s,
+                    values: observables::REGISTRY.iter().map(|o| (o.measure)(&state)).collect(),
+                    wall_time_s: start.elapsed().as_secs_f64(),
+                })
+            }
+            Running::Cell(c) => Output::Cell(c.finish()),
+        }
     }
 }
 
@@ -80,7 +237,10 @@ impl Recipe {
     pub fn plan(&self) -> Result<Plan, String> {
         let study =
             Study::from_scene(self.scene.clone(), &self.scene_path, &self.data_dir).map_err(|e| e.to_string())?;
-        let plan = study.plan_at_speed(self.speed_m_per_s).map_err(|e| e.to_string())?;
+        let plan = match self.speed_m_per_s {
+            Some(v) => study.plan_at_speed(v).map_err(|e| e.to_string())?,
+            None => study.plan,
+        };
         let found = fnv1a(&plan_key(&plan));
         if found != self.plan_hash {
             return Err(format!(
@@ -103,17 +263,56 @@ fn absolute(p: &std::path::Path) -> PathBuf {
     std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
-/// Where the judged impacts of a batch run.
+/// Where the tasks of a batch run.
 pub trait Executor: Sync {
-    /// Judge every task; the results in task order. `progress` is told of each finished one.
+    /// Run every task; the outputs in task order. `progress` is told of each finished one.
+    fn run(&self, tasks: &[Task], progress: &(dyn Fn(&Output) + Sync)) -> Result<Vec<Output>, StudyError>;
+
+    /// A name for messages and records (`local`, `slurm`).
+    fn name(&self) -> &'static str;
+
+    /// Threads each run gets (recorded beside wall times).
+    fn threads_per_run(&self) -> usize;
+
+    /// [`Executor::run`] on judged impacts (`Work::Judge` tasks).
     fn impacts(
         &self,
         tasks: &[Task],
         progress: &(dyn Fn(&ImpactResult) + Sync),
-    ) -> Result<Vec<ImpactResult>, StudyError>;
+    ) -> Result<Vec<ImpactResult>, StudyError> {
+        let outputs = self.run(tasks, &|o| {
+            if let Output::Impact(r) = o {
+                progress(r)
+            }
+        })?;
+        Ok(outputs.into_iter().map(|o| o.into_impact()).collect())
+    }
+}
 
-    /// A name for messages and records (`local`, `slurm`).
-    fn name(&self) -> &'static str;
+impl Output {
+    /// The judged impact of a `Work::Judge` task.
+    pub fn into_impact(self) -> ImpactResult {
+        match self {
+            Output::Impact(r) => r,
+            other => panic!("a judged impact was expected, not {other:?}"),
+        }
+    }
+
+    /// The state of a `Work::PastContact` task.
+    pub fn into_state(self) -> StateValues {
+        match self {
+            Output::State(s) => s,
+            other => panic!("a state was expected, not {other:?}"),
+        }
+    }
+
+    /// The cell of a `Work::StressCell` task.
+    pub fn into_cell(self) -> stress::Cell {
+        match self {
+            Output::Cell(c) => c,
+            other => panic!("a stress cell was expected, not {other:?}"),
+        }
+    }
 }
 
 /// The tasks of a batch at once on this machine's rayon pool, each on a pool of one thread
@@ -130,11 +329,7 @@ impl Default for Local {
 }
 
 impl Executor for Local {
-    fn impacts(
-        &self,
-        tasks: &[Task],
-        progress: &(dyn Fn(&ImpactResult) + Sync),
-    ) -> Result<Vec<ImpactResult>, StudyError> {
+    fn run(&self, tasks: &[Task], progress: &(dyn Fn(&Output) + Sync)) -> Result<Vec<Output>, StudyError> {
         let one = |t: &Task, threads: usize| {
             let r = t.run_here(threads)?;
             progress(&r);
@@ -150,4 +345,14 @@ impl Executor for Local {
     fn name(&self) -> &'static str {
         "local"
     }
+
+    fn threads_per_run(&self) -> usize {
+        if self.across { 1 } else { rayon::current_num_threads() }
+    }
+}
+
+/// Run `tasks` on `executor` in one batch and hand back what `pick` takes of each output (each
+/// study's kind of output).
+pub fn batch<T>(executor: &dyn Executor, tasks: &[Task], pick: fn(Output) -> T) -> Result<Vec<T>, StudyError> {
+    Ok(executor.run(tasks, &|_| {})?.into_iter().map(pick).collect())
 }

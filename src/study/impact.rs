@@ -182,21 +182,74 @@ pub fn run_past_contact(
     after_contact_s: f64,
     skip_free_flight: bool,
 ) -> Result<(Simulation, Surface), SimulationError> {
-    let mut sim = Simulation::new(plan);
-    let mut surface = Surface::new(sim.particles.len());
-    if skip_free_flight {
-        let t = sim.free_flight_time();
-        if t > 0.0 {
-            sim.coast(t);
+    let mut run = PastContact::new(plan, after_contact_s, skip_free_flight);
+    while !run.advance()? {}
+    Ok(run.finish())
+}
+
+/// [`run_past_contact`] one step at a time, so that it can be checkpointed and continued.
+pub struct PastContact {
+    sim: Simulation,
+    surface: Surface,
+    after_contact_s: f64,
+}
+
+/// A [`PastContact`] at a step boundary.
+#[derive(Serialize, Deserialize)]
+pub struct PastContactCheckpoint {
+    sim: crate::sph::checkpoint::Checkpoint,
+    surface: Surface,
+    after_contact_s: f64,
+}
+
+impl PastContact {
+    pub fn new(plan: Plan, after_contact_s: f64, skip_free_flight: bool) -> Self {
+        let mut sim = Simulation::new(plan);
+        let surface = Surface::new(sim.particles.len());
+        if skip_free_flight {
+            let t = sim.free_flight_time();
+            if t > 0.0 {
+                sim.coast(t);
+            }
+        }
+        PastContact { sim, surface, after_contact_s }
+    }
+
+    /// The simulation as it stands.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// Record contacts and, unless the time is reached, take one step (`true`: reached).
+    pub fn advance(&mut self) -> Result<bool, SimulationError> {
+        self.surface.update(&self.sim);
+        let due = self.surface.contact_time_s.is_some_and(|tc| self.sim.time_s >= tc + self.after_contact_s);
+        if due || self.sim.finished() {
+            return Ok(true);
+        }
+        self.sim.step()?;
+        Ok(false)
+    }
+
+    pub fn checkpoint(&self) -> PastContactCheckpoint {
+        PastContactCheckpoint {
+            sim: crate::sph::checkpoint::Checkpoint::of(&self.sim),
+            surface: self.surface.clone(),
+            after_contact_s: self.after_contact_s,
         }
     }
-    loop {
-        surface.update(&sim);
-        let due = surface.contact_time_s.is_some_and(|tc| sim.time_s >= tc + after_contact_s);
-        if due || sim.finished() {
-            return Ok((sim, surface));
-        }
-        sim.step()?;
+
+    pub fn restore(
+        plan: Plan,
+        kept: PastContactCheckpoint,
+        path: &std::path::Path,
+    ) -> Result<Self, crate::sph::checkpoint::CheckpointError> {
+        let sim = kept.sim.restore(plan, path)?;
+        Ok(PastContact { sim, surface: kept.surface, after_contact_s: kept.after_contact_s })
+    }
+
+    pub fn finish(self) -> (Simulation, Surface) {
+        (self.sim, self.surface)
     }
 }
 

@@ -2,8 +2,8 @@
 //! (`coldspray task FILE`) on the cluster's nodes, the results read back from a work folder on a
 //! file system the nodes share.
 //!
-//! The work folder holds `tasks/ID.json` (the task's [`Recipe`]), `tasks/ID.result.json` (its
-//! result, written atomically when it is done), `tasks/ID.error.txt` (a run that stopped with a
+//! The work folder holds `tasks/ID.json` (the task's [`Recipe`]), `tasks/ID.result.bin` (its
+//! output, CBOR, written atomically when it is done), `tasks/ID.error.txt` (a run that stopped with a
 //! diagnosis), `tasks/ID.checkpoint.bin` (the state of a task stopped at its time limit),
 //! `batches/N.sh` and `batches/N.txt` (the array's script and its list of task IDs) and
 //! `logs/JOB_INDEX.log`. A task's ID is a hash of its recipe, so a driver started again on the same
@@ -23,11 +23,10 @@
 //! the next step boundary, asks Slurm to requeue it (`scontrol requeue`) and exits; the requeued
 //! task continues from its checkpoint. SIGTERM (cancellation, or the limit itself) also leaves a
 //! checkpoint, which a resubmission continues from. The result is the one an uninterrupted run
-//! gives, bit for bit (`Judging` checkpoints; tested).
+//! gives, bit for bit (`executor::Running` checkpoints; tested).
 
 use super::StudyError;
-use super::executor::{Executor, Recipe, Task};
-use super::impact::{ImpactResult, Judging, JudgingCheckpoint};
+use super::executor::{Executor, Output, Recipe, Running, RunningCheckpoint, Task};
 use crate::sph::checkpoint;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -164,10 +163,10 @@ impl Slurm {
         Ok((job, n))
     }
 
-    /// The result of task `id`, if it has one.
-    fn result(&self, id: &str) -> Option<ImpactResult> {
-        let text = std::fs::read_to_string(self.task_file(id, ".result.json")).ok()?;
-        serde_json::from_str(&text).ok()
+    /// The output of task `id`, if it has one.
+    fn result(&self, id: &str) -> Option<Output> {
+        let path = self.task_file(id, ".result.bin");
+        checkpoint::read(&path).ok()
     }
 }
 
@@ -183,19 +182,18 @@ fn tail(path: &Path, lines: usize) -> String {
 }
 
 impl Executor for Slurm {
-    fn impacts(
-        &self,
-        tasks: &[Task],
-        progress: &(dyn Fn(&ImpactResult) + Sync),
-    ) -> Result<Vec<ImpactResult>, StudyError> {
+    fn run(&self, tasks: &[Task], progress: &(dyn Fn(&Output) + Sync)) -> Result<Vec<Output>, StudyError> {
         let err = StudyError::Executor;
-        let ids: Vec<String> = tasks.iter().map(|t| t.recipe.id()).collect();
-        let mut results: Vec<Option<ImpactResult>> = ids.iter().map(|id| self.result(id)).collect();
+        let recipes = tasks.iter().map(|t| t.recipe.as_ref()).collect::<Option<Vec<&Recipe>>>().ok_or_else(|| {
+            err("a task made from a plan alone (no study to rebuild it from) cannot run on Slurm".into())
+        })?;
+        let ids: Vec<String> = recipes.iter().map(|r| r.id()).collect();
+        let mut results: Vec<Option<Output>> = ids.iter().map(|id| self.result(id)).collect();
         results.iter().flatten().for_each(progress);
-        for (t, id) in tasks.iter().zip(&ids) {
+        for (recipe, id) in recipes.iter().zip(&ids) {
             let file = self.task_file(id, ".json");
             if !file.exists() {
-                let json = serde_json::to_string_pretty(&t.recipe).expect("recipe serialises");
+                let json = serde_json::to_string_pretty(recipe).expect("recipe serialises");
                 std::fs::write(&file, json).map_err(|e| err(format!("{}: {e}", file.display())))?;
             }
         }
@@ -264,6 +262,10 @@ impl Executor for Slurm {
     fn name(&self) -> &'static str {
         "slurm"
     }
+
+    fn threads_per_run(&self) -> usize {
+        self.settings.cpus_per_task as usize
+    }
 }
 
 /// What [`run_task`] did.
@@ -277,7 +279,7 @@ pub enum TaskEnd {
 }
 
 /// Run the task file `path` (`coldspray task`): rebuild its plan from the recipe, continue from
-/// its checkpoint if it has one, judge the impact and write `ID.result.json` beside it, or
+/// its checkpoint if it has one, run its work and write `ID.result.bin` beside it, or
 /// `ID.error.txt` with the diagnosis when the run stops. On SIGUSR1 (time limit near) it writes
 /// the checkpoint, asks Slurm to requeue it (when run by Slurm) and returns; on SIGTERM it writes
 /// the checkpoint and returns.
@@ -287,7 +289,7 @@ pub fn run_task(path: &Path, threads: usize) -> Result<TaskEnd, String> {
         serde_json::from_str(&text).map_err(|e| format!("{}: not a task file: {e}", path.display()))?;
     let stem = path.to_string_lossy().trim_end_matches(".json").to_string();
     let (result_file, error_file, ck_file) = (
-        PathBuf::from(format!("{stem}.result.json")),
+        PathBuf::from(format!("{stem}.result.bin")),
         PathBuf::from(format!("{stem}.error.txt")),
         PathBuf::from(format!("{stem}.checkpoint.bin")),
     );
@@ -299,51 +301,46 @@ pub fn run_task(path: &Path, threads: usize) -> Result<TaskEnd, String> {
     let term = Arc::new(AtomicBool::new(false));
     signal_hook::flag::register(signal_hook::consts::SIGUSR1, Arc::clone(&usr1)).map_err(|e| e.to_string())?;
     signal_hook::flag::register(signal_hook::consts::SIGTERM, Arc::clone(&term)).map_err(|e| e.to_string())?;
-    let mut judging = if ck_file.exists() {
-        let kept: JudgingCheckpoint = checkpoint::read(&ck_file).map_err(|e| e.to_string())?;
-        let j = Judging::restore(plan, kept, &ck_file).map_err(|e| e.to_string())?;
-        eprintln!("{}: continuing from its checkpoint at step {}", path.display(), j.simulation().step);
-        j
+    let mut running = if ck_file.exists() {
+        let kept: RunningCheckpoint = checkpoint::read(&ck_file).map_err(|e| e.to_string())?;
+        let r = Running::restore(plan, kept, &ck_file).map_err(|e| e.to_string())?;
+        eprintln!("{}: continuing from its checkpoint at step {}", path.display(), r.step());
+        r
     } else {
-        Judging::new(plan, recipe.criteria)
+        Running::start(plan, recipe.work, recipe.criteria)
     };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
-    let outcome = pool.install(|| -> Result<Option<TaskEnd>, String> {
+    let stopped = pool.install(|| -> Result<Option<TaskEnd>, String> {
         loop {
             if usr1.load(Ordering::SeqCst) || term.load(Ordering::SeqCst) {
-                checkpoint::write(&ck_file, &judging.checkpoint()).map_err(|e| e.to_string())?;
+                checkpoint::write(&ck_file, &running.checkpoint()).map_err(|e| e.to_string())?;
                 let requeued = usr1.load(Ordering::SeqCst) && requeue_self();
                 eprintln!(
                     "{}: stopped at step {} by a signal; checkpoint written{}",
                     path.display(),
-                    judging.simulation().step,
+                    running.step(),
                     if requeued { ", requeued" } else { "" }
                 );
                 return Ok(Some(TaskEnd::Stopped { requeued }));
             }
-            match judging.advance() {
+            match running.advance() {
                 Ok(true) => return Ok(None),
                 Ok(false) => {}
                 Err(e) => {
-                    let message = format!("at {} m/s: {e}", recipe.speed_m_per_s);
+                    let at = recipe.speed_m_per_s.map_or(String::new(), |v| format!("at {v} m/s: "));
+                    let message = format!("{at}{e}");
                     std::fs::write(&error_file, &message).map_err(|e| format!("{}: {e}", error_file.display()))?;
                     return Err(message);
                 }
             }
         }
     })?;
-    if let Some(end) = outcome {
+    if let Some(end) = stopped {
         return Ok(end);
     }
-    let (_, result) = judging.finish();
-    let json = serde_json::to_string_pretty(&result).expect("result serialises");
-    // JSON keeps no infinities: refuse a result it would not give back exactly.
-    if serde_json::from_str::<ImpactResult>(&json).ok().as_ref() != Some(&result) {
-        return Err(format!("{}: the result does not survive JSON exactly: {json}", path.display()));
-    }
-    let tmp = PathBuf::from(format!("{stem}.result.tmp"));
-    std::fs::write(&tmp, json).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, &result_file).map_err(|e| format!("{}: {e}", result_file.display()))?;
+    // CBOR keeps every float exactly (NaN and infinities too, which a diverged stress cell can
+    // hold; JSON has neither); the task's files are read by the driver only.
+    checkpoint::write(&result_file, &running.finish()).map_err(|e| e.to_string())?;
     let _ = std::fs::remove_file(&ck_file);
     Ok(TaskEnd::Done)
 }

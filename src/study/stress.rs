@@ -9,9 +9,10 @@
 //! particles in principal tension (where the artificial stress acts: the zero-energy/tensile
 //! indicator chosen here).
 
+use super::executor::{Executor, Local, Output, Task, Work, batch};
+use super::impact::Criteria;
 use crate::sph::{Plan, Simulation, diagnostics};
-use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Bound on |E_total − E_total(0)| / E_kinetic(0) for a finished cell: the solver's default
@@ -19,7 +20,7 @@ use std::time::Instant;
 pub const ENERGY_BOUND: f64 = 0.05;
 
 /// How a cell ended.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Reached its end time.
@@ -38,7 +39,7 @@ impl std::fmt::Display for Status {
 }
 
 /// One cell of the grid.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Cell {
     pub speed_m_per_s: f64,
     pub courant: f64,
@@ -59,7 +60,7 @@ pub struct Cell {
 }
 
 /// Grid axes.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Grid {
     pub speeds_m_per_s: Vec<f64>,
     pub courants: Vec<f64>,
@@ -92,49 +93,121 @@ fn finite(sim: &Simulation) -> bool {
 
 /// Run one cell.
 pub fn cell(plan: Plan, speed: f64, ppd: u32) -> Cell {
-    let start = Instant::now();
-    let (courant, end_time_s) = (plan.time.courant, plan.time.end_time_s);
-    let mut sim = Simulation::new(plan);
-    let e0 = diagnostics::energy(&sim);
-    let (mut lo, mut hi) = (1.0f64, 1.0f64);
-    let mut min_pair = f64::INFINITY;
-    let mut diagnosis = None;
-    while !sim.finished() {
-        if let Err(e) = sim.step() {
-            diagnosis = Some(e.to_string());
-            break;
-        }
-        if sim.step % 10 == 0 {
-            let (a, b) = density_extremes(&sim);
-            lo = lo.min(a);
-            hi = hi.max(b);
-            min_pair = min_pair.min(diagnostics::min_pair_distance_over_spacing(&sim));
-        }
+    let mut run = CellRun::new(plan, speed, ppd);
+    while !run.advance() {}
+    run.finish()
+}
+
+/// A cell in progress, one step at a time, so that it can be checkpointed and continued.
+pub struct CellRun {
+    sim: Simulation,
+    kept: CellState,
+    start: Instant,
+}
+
+/// What a cell has gathered so far (besides the simulation).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct CellState {
+    speed_m_per_s: f64,
+    particles_per_diameter: u32,
+    e0: diagnostics::Energy,
+    lo: f64,
+    hi: f64,
+    min_pair: f64,
+    diagnosis: Option<String>,
+    earlier_wall_s: f64,
+}
+
+/// A [`CellRun`] at a step boundary.
+#[derive(Serialize, Deserialize)]
+pub struct CellCheckpoint {
+    sim: crate::sph::checkpoint::Checkpoint,
+    kept: CellState,
+}
+
+impl CellRun {
+    pub fn new(plan: Plan, speed: f64, ppd: u32) -> Self {
+        let sim = Simulation::new(plan);
+        let e0 = diagnostics::energy(&sim);
+        let kept = CellState {
+            speed_m_per_s: speed,
+            particles_per_diameter: ppd,
+            e0,
+            lo: 1.0,
+            hi: 1.0,
+            min_pair: f64::INFINITY,
+            diagnosis: None,
+            earlier_wall_s: 0.0,
+        };
+        CellRun { sim, kept, start: Instant::now() }
     }
-    let e1 = diagnostics::energy(&sim);
-    let err = (e1.total_j_per_m - e0.total_j_per_m).abs() / e0.kinetic_j_per_m;
-    Cell {
-        speed_m_per_s: speed,
-        courant,
-        particles_per_diameter: ppd,
-        end_time_s,
-        status: if diagnosis.is_none() { Status::Finished } else { Status::Stopped },
-        energy_closes: diagnosis.is_none() && err <= ENERGY_BOUND,
-        diagnosis,
-        steps: sim.step,
-        reached_time_s: sim.time_s,
-        energy_error_over_initial_kinetic: err,
-        min_pair_distance_over_spacing: min_pair,
-        max_density_ratio: hi,
-        min_density_ratio: lo,
-        max_tensile_fraction: sim.counters.max_tensile_fraction,
-        all_finite: finite(&sim),
-        wall_time_s: start.elapsed().as_secs_f64(),
+
+    /// The simulation as it stands.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// One step (`true`: the cell has ended, at its end time or with a diagnosis).
+    pub fn advance(&mut self) -> bool {
+        if self.sim.finished() || self.kept.diagnosis.is_some() {
+            return true;
+        }
+        if let Err(e) = self.sim.step() {
+            self.kept.diagnosis = Some(e.to_string());
+            return true;
+        }
+        if self.sim.step % 10 == 0 {
+            let (a, b) = density_extremes(&self.sim);
+            self.kept.lo = self.kept.lo.min(a);
+            self.kept.hi = self.kept.hi.max(b);
+            self.kept.min_pair = self.kept.min_pair.min(diagnostics::min_pair_distance_over_spacing(&self.sim));
+        }
+        false
+    }
+
+    pub fn checkpoint(&self) -> CellCheckpoint {
+        let mut kept = self.kept.clone();
+        kept.earlier_wall_s += self.start.elapsed().as_secs_f64();
+        CellCheckpoint { sim: crate::sph::checkpoint::Checkpoint::of(&self.sim), kept }
+    }
+
+    pub fn restore(
+        plan: Plan,
+        ck: CellCheckpoint,
+        path: &std::path::Path,
+    ) -> Result<Self, crate::sph::checkpoint::CheckpointError> {
+        Ok(CellRun { sim: ck.sim.restore(plan, path)?, kept: ck.kept, start: Instant::now() })
+    }
+
+    pub fn finish(self) -> Cell {
+        let CellRun { sim, kept, start } = self;
+        let e1 = diagnostics::energy(&sim);
+        let err = (e1.total_j_per_m - kept.e0.total_j_per_m).abs() / kept.e0.kinetic_j_per_m;
+        let diagnosis = kept.diagnosis;
+        Cell {
+            speed_m_per_s: kept.speed_m_per_s,
+            courant: sim.plan.time.courant,
+            particles_per_diameter: kept.particles_per_diameter,
+            end_time_s: sim.plan.time.end_time_s,
+            status: if diagnosis.is_none() { Status::Finished } else { Status::Stopped },
+            energy_closes: diagnosis.is_none() && err <= ENERGY_BOUND,
+            diagnosis,
+            steps: sim.step,
+            reached_time_s: sim.time_s,
+            energy_error_over_initial_kinetic: err,
+            min_pair_distance_over_spacing: kept.min_pair,
+            max_density_ratio: kept.hi,
+            min_density_ratio: kept.lo,
+            max_tensile_fraction: sim.counters.max_tensile_fraction,
+            all_finite: finite(&sim),
+            wall_time_s: kept.earlier_wall_s + start.elapsed().as_secs_f64(),
+        }
     }
 }
 
-/// Run the whole grid, cells in parallel (one thread each); `plan_for(speed, courant, ppd, end)`.
-pub fn run(grid: &Grid, plan_for: &(dyn Fn(f64, f64, u32, f64) -> Plan + Sync)) -> Vec<Cell> {
+/// The cells of the grid, `(speed, courant, cells across, end time)`, in the order of the
+/// results.
+pub fn cells(grid: &Grid) -> Vec<(f64, f64, u32, f64)> {
     let mut cells = Vec::new();
     for &v in &grid.speeds_m_per_s {
         for &c in &grid.courants {
@@ -146,12 +219,23 @@ pub fn run(grid: &Grid, plan_for: &(dyn Fn(f64, f64, u32, f64) -> Plan + Sync)) 
         }
     }
     cells
-        .par_iter()
-        .map(|&(v, c, n, t)| {
+}
+
+/// Run the whole grid on this machine, cells in parallel (one thread each);
+/// `plan_for(speed, courant, ppd, end)`, each given the grid's step budget.
+pub fn run(grid: &Grid, plan_for: &(dyn Fn(f64, f64, u32, f64) -> Plan + Sync)) -> Vec<Cell> {
+    let tasks: Vec<Task> = cells(grid)
+        .into_iter()
+        .map(|(v, c, n, t)| {
             let mut plan = plan_for(v, c, n, t);
             plan.time.max_steps = grid.max_steps;
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
-            pool.install(|| cell(plan, v, n))
+            Task::from_plan(plan, Work::StressCell { particles_per_diameter: n }, Criteria::default())
         })
-        .collect()
+        .collect();
+    run_on(&Local::default(), &tasks).expect("a stress cell records its failure instead of returning it")
+}
+
+/// Run the cells (`Work::StressCell` tasks) as one batch on `executor`.
+pub fn run_on(executor: &dyn Executor, tasks: &[Task]) -> Result<Vec<Cell>, super::StudyError> {
+    batch(executor, tasks, Output::into_cell)
 }

@@ -9,10 +9,11 @@
 //!   smallest and largest particle within 15 % (at the middle speed);
 //! - `no_melting`: the peak temperature stays below the particle's melting temperature.
 
-use super::impact;
-use super::observables::{self, PARTICLE};
-use crate::sph::{Plan, SimulationError, diagnostics};
-use rayon::prelude::*;
+use super::StudyError;
+use super::executor::{Executor, Local, Output, Task, Work, batch};
+use super::impact::Criteria;
+use super::observables::PARTICLE;
+use crate::sph::Plan;
 use serde::Serialize;
 
 /// Shape of one case.
@@ -45,36 +46,59 @@ pub struct Trends {
     pub checks: Vec<Check>,
 }
 
-/// Run every (speed, diameter) case built by `plan_for` and check the findings.
+/// Run every (speed, diameter) case built by `plan_for` on this machine (cases at once, one
+/// thread each) and check the findings.
 pub fn run(
     speeds: &[f64],
     diameters: &[f64],
     after_contact_s: f64,
     plan_for: &(dyn Fn(f64, f64) -> Plan + Sync),
-) -> Result<Trends, SimulationError> {
-    let grid: Vec<(f64, f64)> = diameters.iter().flat_map(|&d| speeds.iter().map(move |&v| (v, d))).collect();
-    let cases: Vec<Case> = grid
-        .par_iter()
-        .map(|&(v, d)| {
-            let start = std::time::Instant::now();
-            let plan = plan_for(v, d);
-            let t_m = plan.bodies[PARTICLE].material.thermal.melting_temperature_k;
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
-            let (sim, _) = pool.install(|| impact::run_past_contact(plan, after_contact_s, true))?;
-            let o = observables::impact(&sim);
-            Ok(Case {
-                speed_m_per_s: v,
-                diameter_m: d,
-                splat_width_m: o.flattening_ratio * d,
-                crater_depth_m: o.crater_depth_m,
-                crater_width_m: o.crater_width_m,
-                flattening_ratio: o.flattening_ratio,
-                max_temperature_k: diagnostics::max_temperature(&sim),
-                melting_temperature_k: t_m,
-                wall_time_s: start.elapsed().as_secs_f64(),
-            })
+) -> Result<Trends, StudyError> {
+    let work = Work::PastContact { after_contact_s };
+    let cases: Vec<((f64, f64), Task)> = grid(speeds, diameters)
+        .into_iter()
+        .map(|(v, d)| ((v, d), Task::from_plan(plan_for(v, d), work, Criteria::default())))
+        .collect();
+    run_on(&Local::default(), &cases, speeds, diameters)
+}
+
+/// The (speed, diameter) cases of the grid, diameters outermost.
+pub fn grid(speeds: &[f64], diameters: &[f64]) -> Vec<(f64, f64)> {
+    diameters.iter().flat_map(|&d| speeds.iter().map(move |&v| (v, d))).collect()
+}
+
+/// Run the cases (`((speed, diameter), task)` over [`grid`], every task a
+/// `Work::PastContact`) as one batch on `executor` and check the findings.
+pub fn run_on(
+    executor: &dyn Executor,
+    cases: &[((f64, f64), Task)],
+    speeds: &[f64],
+    diameters: &[f64],
+) -> Result<Trends, StudyError> {
+    let tasks: Vec<Task> = cases.iter().map(|(_, t)| t.clone()).collect();
+    let after_contact_s = match tasks.first().map(|t| t.work) {
+        Some(Work::PastContact { after_contact_s }) => after_contact_s,
+        _ => 0.0,
+    };
+    let states = batch(executor, &tasks, Output::into_state)?;
+    let cases: Vec<Case> = cases
+        .iter()
+        .zip(states)
+        .map(|(((v, d), task), s)| {
+            let t = s.get("max_temperature_k");
+            Case {
+                speed_m_per_s: *v,
+                diameter_m: *d,
+                splat_width_m: s.get("flattening_ratio") * d,
+                crater_depth_m: s.get("crater_depth_m"),
+                crater_width_m: s.get("crater_width_m"),
+                flattening_ratio: s.get("flattening_ratio"),
+                max_temperature_k: (!t.is_nan()).then_some(t),
+                melting_temperature_k: task.plan.bodies[PARTICLE].material.thermal.melting_temperature_k,
+                wall_time_s: s.wall_time_s,
+            }
         })
-        .collect::<Result<_, SimulationError>>()?;
+        .collect();
     Ok(Trends { after_contact_s, checks: check(&cases, speeds, diameters), cases })
 }
 

@@ -9,7 +9,7 @@
 use super::common;
 use coldspray::scene::Study;
 use coldspray::scene::materials;
-use coldspray::study::executor::{Executor, Local, Task};
+use coldspray::study::executor::{Executor, Local, Output, Task, Work};
 use coldspray::study::impact::ImpactResult;
 use coldspray::study::slurm::{Settings, Slurm};
 use coldspray::study::window;
@@ -66,6 +66,21 @@ fn timeless(mut r: ImpactResult) -> ImpactResult {
     r
 }
 
+/// Any output with its wall time zeroed.
+fn timeless_output(o: Output) -> Output {
+    match o {
+        Output::Impact(r) => Output::Impact(timeless(r)),
+        Output::State(mut s) => {
+            s.wall_time_s = 0.0;
+            Output::State(s)
+        }
+        Output::Cell(mut c) => {
+            c.wall_time_s = 0.0;
+            Output::Cell(c)
+        }
+    }
+}
+
 fn batches(work_dir: &Path) -> usize {
     std::fs::read_dir(work_dir.join("batches"))
         .unwrap()
@@ -80,10 +95,20 @@ fn slurm_sweep_and_window_match_local_and_resume_without_submitting() {
     let dir = work("window");
     let slurm = Slurm::new(settings(&dir, &coldspray())).unwrap();
 
-    let tasks: Vec<Task> = [300.0, 1200.0].iter().map(|&v| Task::at_speed(&s, v).unwrap()).collect();
-    let local: Vec<_> = Local::default().impacts(&tasks, &|_| {}).unwrap().into_iter().map(timeless).collect();
-    let remote: Vec<_> = slurm.impacts(&tasks, &|_| {}).unwrap().into_iter().map(timeless).collect();
-    assert_eq!(local, remote);
+    // A sweep's judged impacts, a ladder's state past contact and a stress cell in one batch.
+    let short = s
+        .with(&[("time.end_time_s", 3e-8), ("output.history_interval_s", 3e-8), ("output.snapshot_interval_s", 3e-8)])
+        .unwrap();
+    let mut tasks: Vec<Task> = [300.0, 1200.0].iter().map(|&v| Task::at_speed(&s, v).unwrap()).collect();
+    tasks.push(Task::new(&s, Some(700.0), Work::PastContact { after_contact_s: 2e-8 }).unwrap());
+    tasks.push(Task::new(&short, Some(700.0), Work::StressCell { particles_per_diameter: 8 }).unwrap());
+    let local: Vec<_> = Local::default().run(&tasks, &|_| {}).unwrap().into_iter().map(timeless_output).collect();
+    let remote: Vec<_> = slurm.run(&tasks, &|_| {}).unwrap().into_iter().map(timeless_output).collect();
+    assert!(matches!(&local[2], Output::State(v) if v.steps > 0 && v.contact_time_s.is_some()));
+    assert!(matches!(&local[3], Output::Cell(c) if c.steps > 0));
+    // Compared as printed: a state's undefined observables are NaN, which is not equal to itself;
+    // Debug prints every float in its shortest exact form, so equal text is equal bits.
+    assert_eq!(format!("{local:?}"), format!("{remote:?}"));
 
     let here = window::run(&s, &|_| {}).unwrap();
     let there = window::run_on(&s, &slurm, &|_| {}).unwrap();
@@ -129,7 +154,7 @@ fn slurm_resubmits_a_failed_task_and_reports_one_that_keeps_failing() {
     let Some(_guard) = cluster() else { return };
     let s = study(8, &[]);
     let task = Task::at_speed(&s, 1200.0).unwrap();
-    let local = timeless(task.run_here(1).unwrap());
+    let local = timeless(task.run_here(1).unwrap().into_impact());
 
     let dir = work("flaky");
     let slurm = Slurm::new(settings(&dir, &flaky(&dir.join("bin"), false))).unwrap();
@@ -158,7 +183,7 @@ fn slurm_task_stopped_at_its_time_limit_continues_from_its_checkpoint() {
     // Long enough (≈ 10–20 s) to be signalled while it runs.
     let s = study(10, &[]);
     let task = Task::at_speed(&s, 900.0).unwrap();
-    let local = timeless(task.run_here(1).unwrap());
+    let local = timeless(task.run_here(1).unwrap().into_impact());
     let dir = work("requeue");
     let slurm = Slurm::new(settings(&dir, &coldspray())).unwrap();
     let driver = std::thread::scope(|scope| {
