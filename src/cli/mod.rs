@@ -361,8 +361,9 @@ pub enum Command {
         #[command(flatten)]
         executor: ExecutorArgs,
     },
-    /// Run one task file of the Slurm executor (what each array task runs): judge its impact and
-    /// write ID.result.json beside it (ID.error.txt when the run stops with a diagnosis). It
+    /// Run one task file of the Slurm executor (what each array task runs): its judged impact,
+    /// state past contact or stress cell; writes ID.result.bin beside it (ID.error.txt when the
+    /// run stops with a diagnosis). It
     /// continues from ID.checkpoint.bin when there is one; on SIGUSR1 it checkpoints and asks
     /// Slurm to requeue it (exit 75), on SIGTERM it checkpoints and exits (75).
     Task {
