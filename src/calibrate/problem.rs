@@ -147,17 +147,19 @@ impl Problem {
     /// Every registry observable of the state `after` seconds after first contact at `speed`,
     /// by name (finite values only: JSON has no NaN; a missing one reads as NaN).
     fn state(&self, study: &Study, speed: f64, after: f64) -> Result<BTreeMap<String, f64>, CalibrationError> {
-        let plan = study.plan_at_speed(speed)?;
-        let key = format!("state|{}|{after:e}", plan_key(&plan));
-        self.cached(&key, || {
-            let (sim, _) = impact::run_past_contact(plan.clone(), after, true)?;
-            let state = observables::State::of(&sim);
-            Ok(observables::REGISTRY
-                .iter()
-                .map(|o| (o.name.to_string(), (o.measure)(&state)))
-                .filter(|(_, v)| v.is_finite())
-                .collect())
-        })
+        let task = Task::new(study, Some(speed), Work::PastContact { after_contact_s: after })?;
+        let key = format!("state|{}|{after:e}", plan_key(&task.plan));
+        if let Some(values) = self.lookup(&key) {
+            return Ok(values);
+        }
+        let s = self.executor.run(std::slice::from_ref(&task), &|_| {})?.remove(0).into_state();
+        let values = observables::REGISTRY
+            .iter()
+            .zip(&s.values)
+            .map(|(o, v)| (o.name.to_string(), *v))
+            .filter(|(_, v)| v.is_finite())
+            .collect();
+        self.store(&key, s.wall_time_s, values)
     }
 
     /// Mean distance (in D) from the profile's points to the simulated boundary, in units of the

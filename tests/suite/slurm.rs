@@ -7,6 +7,7 @@
 //! (`.ci/slurm up`, which `.ci/run` does).
 
 use super::common;
+use coldspray::calibrate::Problem;
 use coldspray::scene::Study;
 use coldspray::scene::materials;
 use coldspray::study::executor::{Executor, Local, Output, Task, Work};
@@ -268,4 +269,35 @@ fn slurm_partition_that_does_not_exist_is_refused() {
         .unwrap();
     assert!(err.contains("no-such-partition") && err.contains("debug"), "{err}");
     assert!(!dir.exists(), "nothing written");
+}
+
+/// A calibration (Nelder–Mead on the Johnson–Cook A of `calibrate-cu-jc.toml`, 8 cells, two
+/// iterations, every state target's run through the executor) ends at the same point with the
+/// same log, intervals and sensitivities on Slurm as here.
+#[test]
+fn slurm_calibration_matches_local() {
+    let Some(_guard) = cluster() else { return };
+    let path = common::root("studies/calibrate-cu-jc.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("particles_per_diameter = 10", "particles_per_diameter = 8")
+        .replace("max_iterations = 25", "max_iterations = 2");
+    let dir = work("calibration");
+    let fit = |slurm: Option<Slurm>, cache: &Path| {
+        std::fs::create_dir_all(cache).unwrap();
+        let mut p = Problem::from_text(&text, &path, &materials::default_data_dir(), cache).unwrap();
+        if let Some(s) = slurm {
+            p.executor = std::sync::Arc::new(s);
+        }
+        let c = coldspray::calibrate::run(p).unwrap();
+        assert!(c.stats.runs > 0, "the runs must not come from another cache");
+        format!(
+            "{:?}",
+            (c.best, c.simulated, c.cost, c.iterations, c.starts, c.intervals, c.warnings, c.sensitivity, c.log)
+        )
+    };
+    let local = fit(None, &dir.join("cache-local"));
+    let remote = fit(Some(Slurm::new(settings(&dir.join("work"), &coldspray())).unwrap()), &dir.join("cache-slurm"));
+    assert_eq!(local, remote);
+    let _ = std::fs::remove_dir_all(&dir);
 }
