@@ -254,6 +254,20 @@ impl CostFunction for Problem {
         let r = self.residuals(&self.values(u)).map_err(|e| Error::msg(e.to_string()))?;
         Ok(r.iter().map(|r| r * r).sum::<f64>() + 1e3 * outside)
     }
+
+    /// A batch of points (a swarm's generation, a simplex) evaluated at once, so that their
+    /// simulations reach the executor together; each cost is a function of its point alone, so
+    /// the values are those of one-at-a-time evaluation.
+    fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
+    where
+        P: std::borrow::Borrow<Vec<f64>> + argmin::core::SyncAlias,
+        f64: argmin::core::SendAlias,
+        Self: argmin::core::SyncAlias,
+    {
+        use rayon::prelude::*;
+        let points: Vec<&Vec<f64>> = params.iter().map(|p| p.borrow()).collect();
+        points.par_iter().map(|p| self.cost(p)).collect()
+    }
 }
 
 /// The problem's executor behind its cache: a batch's tasks found in the cache are answered from

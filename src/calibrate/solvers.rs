@@ -12,6 +12,7 @@ use argmin::solver::particleswarm::{Particle, ParticleSwarm};
 use nalgebra::DMatrix;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::SeedableRng;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::{Arc, Mutex};
 
@@ -184,14 +185,20 @@ pub fn run(problem: Problem) -> Result<Calibrated, CalibrationError> {
     let mut jac = DMatrix::<f64>::zeros(m, n);
     let mut sensitivity = Vec::new();
     let sum_sq = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
-    for k in 0..n {
-        let shifted = |du: f64| {
-            let mut u = u_best.clone();
-            u[k] = (u[k] + du).clamp(0.0, 1.0);
-            u
-        };
-        let (up, dn) = (shifted(step), shifted(-step));
-        let (ru, rd) = (problem.residuals(&problem.values(&up))?, problem.residuals(&problem.values(&dn))?);
+    // The 2n points at once: their simulations reach the executor together (a Slurm cluster
+    // runs them side by side); each result is a function of its point alone.
+    let shifted = |k: usize, du: f64| {
+        let mut u = u_best.clone();
+        u[k] = (u[k] + du).clamp(0.0, 1.0);
+        u
+    };
+    let points: Vec<(usize, Vec<f64>, Vec<f64>)> = (0..n).map(|k| (k, shifted(k, step), shifted(k, -step))).collect();
+    let pairs = points
+        .par_iter()
+        .map(|(_, up, dn)| Ok((problem.residuals(&problem.values(up))?, problem.residuals(&problem.values(dn))?)))
+        .collect::<Result<Vec<_>, CalibrationError>>()?;
+    for ((k, up, dn), (ru, rd)) in points.iter().zip(pairs) {
+        let k = *k;
         for i in 0..m {
             jac[(i, k)] = (ru[i] - rd[i]) / (up[k] - dn[k]);
         }
