@@ -92,7 +92,13 @@ fn batches(work_dir: &Path) -> usize {
 #[test]
 fn slurm_sweep_and_window_match_local_and_resume_without_submitting() {
     let Some(_guard) = cluster() else { return };
-    let s = study(8, &["window.scan_points=4", "window.tolerance_m_per_s=100"]);
+    // 750–1200 m/s at 8 cells brackets a change of outcome (1050 m/s deposits, its neighbours
+    // rebound), so the search bisects both ends through the executor; if a solver change moves the
+    // outcomes, move the range so that it still does (the assertion below says so).
+    let s = study(
+        8,
+        &["window.scan_points=4", "window.tolerance_m_per_s=25", "window.from_m_per_s=750", "window.to_m_per_s=1200"],
+    );
     let dir = work("window");
     let slurm = Slurm::new(settings(&dir, &coldspray())).unwrap();
 
@@ -121,7 +127,11 @@ fn slurm_sweep_and_window_match_local_and_resume_without_submitting() {
         f
     };
     assert_eq!(strip(&here), strip(&there));
-    assert!(here.evaluations.len() >= 5, "scan and bisection: {} runs", here.evaluations.len());
+    assert!(
+        here.evaluations.len() > 4,
+        "the search must bisect through the executor (scan and bisection: {} runs); choose a range that brackets",
+        here.evaluations.len()
+    );
 
     // The same folder again: every task has its result, nothing is submitted.
     let before = batches(&dir);
