@@ -11,7 +11,7 @@
 //! Errors of every resolution are then |f − f∞|.
 
 use super::StudyError;
-use super::executor::{Executor, Local, Output, Task, Work, batch};
+use super::executor::{Executor, Local, Task, Work, states};
 use super::impact::Criteria;
 use super::observables;
 use crate::sph::Plan;
@@ -116,17 +116,11 @@ pub fn run_on(
     ladder: &[(u32, Task)],
     observables: &[&'static observables::Observable],
 ) -> Result<Convergence, StudyError> {
-    let tasks: Vec<Task> = ladder.iter().map(|(_, t)| t.clone()).collect();
-    let after_contact_s = match tasks.first().map(|t| t.work) {
-        Some(Work::PastContact { after_contact_s }) => after_contact_s,
-        _ => 0.0,
-    };
-    let states = batch(executor, &tasks, Output::into_state)?;
-    let levels: Vec<Level> = ladder
-        .iter()
-        .zip(states)
-        .map(|((n, _), s)| Level {
-            particles_per_diameter: *n,
+    let (after_contact_s, states) = states(executor, ladder)?;
+    let levels: Vec<Level> = states
+        .into_iter()
+        .map(|(n, _, s)| Level {
+            particles_per_diameter: n,
             particles: s.particles,
             steps: s.steps,
             wall_time_s: s.wall_time_s,

@@ -351,6 +351,21 @@ impl Executor for Local {
     }
 }
 
+/// Run the `Work::PastContact` tasks of `keyed` as one batch: their common time after contact
+/// (s) and each key with its state, in order (convergence ladders, trends).
+pub fn states<K: Clone>(
+    executor: &dyn Executor,
+    keyed: &[(K, Task)],
+) -> Result<(f64, Vec<(K, Task, StateValues)>), StudyError> {
+    let tasks: Vec<Task> = keyed.iter().map(|(_, t)| t.clone()).collect();
+    let after_contact_s = match tasks.first().map(|t| t.work) {
+        Some(Work::PastContact { after_contact_s }) => after_contact_s,
+        _ => 0.0,
+    };
+    let states = batch(executor, &tasks, Output::into_state)?;
+    Ok((after_contact_s, keyed.iter().cloned().zip(states).map(|((k, t), s)| (k, t, s)).collect()))
+}
+
 /// Run `tasks` on `executor` in one batch and hand back what `pick` takes of each output (each
 /// study's kind of output).
 pub fn batch<T>(executor: &dyn Executor, tasks: &[Task], pick: fn(Output) -> T) -> Result<Vec<T>, StudyError> {

@@ -187,6 +187,20 @@ pub fn run_past_contact(
     Ok(run.finish())
 }
 
+/// A simulation of `plan` at t = 0 with an empty contact surface, its free flight coasted
+/// exactly when `skip_free_flight`.
+fn start(plan: Plan, skip_free_flight: bool) -> (Simulation, Surface) {
+    let mut sim = Simulation::new(plan);
+    let surface = Surface::new(sim.particles.len());
+    if skip_free_flight {
+        let t = sim.free_flight_time();
+        if t > 0.0 {
+            sim.coast(t);
+        }
+    }
+    (sim, surface)
+}
+
 /// [`run_past_contact`] one step at a time, so that it can be checkpointed and continued.
 pub struct PastContact {
     sim: Simulation,
@@ -204,14 +218,7 @@ pub struct PastContactCheckpoint {
 
 impl PastContact {
     pub fn new(plan: Plan, after_contact_s: f64, skip_free_flight: bool) -> Self {
-        let mut sim = Simulation::new(plan);
-        let surface = Surface::new(sim.particles.len());
-        if skip_free_flight {
-            let t = sim.free_flight_time();
-            if t > 0.0 {
-                sim.coast(t);
-            }
-        }
+        let (sim, surface) = start(plan, skip_free_flight);
         PastContact { sim, surface, after_contact_s }
     }
 
@@ -300,14 +307,7 @@ pub struct JudgingCheckpoint {
 impl Judging {
     /// A judged impact of `plan` at t = 0 (its free flight coasted when the criteria say so).
     pub fn new(plan: Plan, criteria: Criteria) -> Self {
-        let mut sim = Simulation::new(plan);
-        let surface = Surface::new(sim.particles.len());
-        if criteria.skip_free_flight {
-            let t = sim.free_flight_time();
-            if t > 0.0 {
-                sim.coast(t);
-            }
-        }
+        let (sim, surface) = start(plan, criteria.skip_free_flight);
         let judge = JudgeState {
             surface,
             tracker: None,

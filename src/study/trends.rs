@@ -10,7 +10,7 @@
 //! - `no_melting`: the peak temperature stays below the particle's melting temperature.
 
 use super::StudyError;
-use super::executor::{Executor, Local, Output, Task, Work, batch};
+use super::executor::{Executor, Local, Task, Work, states};
 use super::impact::Criteria;
 use super::observables::PARTICLE;
 use crate::sph::Plan;
@@ -75,20 +75,14 @@ pub fn run_on(
     speeds: &[f64],
     diameters: &[f64],
 ) -> Result<Trends, StudyError> {
-    let tasks: Vec<Task> = cases.iter().map(|(_, t)| t.clone()).collect();
-    let after_contact_s = match tasks.first().map(|t| t.work) {
-        Some(Work::PastContact { after_contact_s }) => after_contact_s,
-        _ => 0.0,
-    };
-    let states = batch(executor, &tasks, Output::into_state)?;
-    let cases: Vec<Case> = cases
-        .iter()
-        .zip(states)
-        .map(|(((v, d), task), s)| {
+    let (after_contact_s, states) = states(executor, cases)?;
+    let cases: Vec<Case> = states
+        .into_iter()
+        .map(|((v, d), task, s)| {
             let t = s.get("max_temperature_k");
             Case {
-                speed_m_per_s: *v,
-                diameter_m: *d,
+                speed_m_per_s: v,
+                diameter_m: d,
                 splat_width_m: s.get("flattening_ratio") * d,
                 crater_depth_m: s.get("crater_depth_m"),
                 crater_width_m: s.get("crater_width_m"),
