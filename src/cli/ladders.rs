@@ -6,6 +6,7 @@
 use super::{BenchArgs, CliError, ExecutorArgs, OutArgs, Parallelism, SceneArgs, input, say, spinner};
 use crate::output;
 use crate::scene::Study;
+use crate::study::converge::Refined;
 use crate::study::executor::{Task, Work};
 use crate::study::{table, window};
 use serde::Serialize;
@@ -76,9 +77,17 @@ pub fn trends(
 }
 
 /// The impact over a resolution ladder: converge.json, README.md and the figure.
+/// The levels of a `converge` ladder.
+pub enum Ladder {
+    /// Cells across the particle, coarsest first.
+    Resolution(Vec<u32>),
+    /// Courant numbers at the study's resolution, largest first.
+    Courant(Vec<f64>),
+}
+
 pub fn converge(
     args: &SceneArgs,
-    resolutions: &[u32],
+    ladder: &Ladder,
     after: f64,
     names: &[String],
     out: &OutArgs,
@@ -96,27 +105,44 @@ pub fn converge(
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    if resolutions.windows(2).any(|w| w[1] <= w[0]) || !(after > 0.0) {
-        return Err(input("--resolutions must increase and --after-contact-s be > 0"));
+    if !(after > 0.0) {
+        return Err(input("--after-contact-s must be > 0"));
     }
-    let ladder = variants(
-        &study,
-        resolutions.iter().copied(),
-        |n| vec![("resolution.particles_per_diameter", n as f64)],
-        |_| Work::PastContact { after_contact_s: after },
-    )?;
+    let work = Work::PastContact { after_contact_s: after };
+    let (refined, ladder, count) = match ladder {
+        Ladder::Resolution(resolutions) => {
+            if resolutions.windows(2).any(|w| w[1] <= w[0]) {
+                return Err(input("--resolutions must increase"));
+            }
+            let levels = variants(
+                &study,
+                resolutions.iter().copied(),
+                |n| vec![("resolution.particles_per_diameter", n as f64)],
+                |_| work,
+            )?;
+            (Refined::Resolution, levels, resolutions.len())
+        }
+        Ladder::Courant(courants) => {
+            if courants.windows(2).any(|w| w[1] >= w[0]) || courants.iter().any(|c| !(*c > 0.0)) {
+                return Err(input("--courants must be > 0 and decrease"));
+            }
+            let cells = study.particles_per_diameter();
+            let levels = variants(&study, courants.iter().copied(), |c| vec![("time.courant", c)], |_| work)?;
+            (Refined::TimeStep, levels.into_iter().map(|(_, t)| (cells, t)).collect(), courants.len())
+        }
+    };
     // One level after another on all threads here, so that each level's wall time is that of a
     // whole machine (the ladder is run time against error).
     let executor = executor.executor(&study.name, Parallelism::Inside)?;
     let dir = out.prepare(&study.name, "converge", &["converge.json", "README.md", "converge.png", "converge.svg"])?;
-    let bar = spinner(false, &format!("{} resolutions", resolutions.len()));
-    let result = crate::study::converge::run_on(executor.as_ref(), &ladder, &followed);
+    let bar = spinner(false, &format!("{count} levels"));
+    let result = crate::study::converge::run_on(executor.as_ref(), &ladder, &followed, refined);
     bar.finish_and_clear();
     let c = result?;
     for l in &c.levels {
         eprintln!(
-            "{:>4} cells: {:>7} particles, {:>6} steps, {:>7.1} s, {:?}",
-            l.particles_per_diameter, l.particles, l.steps, l.wall_time_s, l.values
+            "{:>4} cells, C = {}: {:>7} particles, {:>6} steps, {:>7.1} s, {:?}",
+            l.particles_per_diameter, l.courant, l.particles, l.steps, l.wall_time_s, l.values
         );
     }
     for e in &c.estimates {
@@ -264,6 +290,18 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
                 main.pair_visits_per_step,
                 t.particle_steps_per_s,
                 t.pair_visits_per_s
+            ),
+        );
+    }
+    if let Some(m) = &main.memory {
+        say(
+            &bar,
+            format!(
+                "memory: peak resident {:.1} MiB ({:.0} bytes per particle); resident {:.1} → {:.1} MiB over the timed steps",
+                m.peak_rss_bytes as f64 / 1048576.0,
+                m.peak_rss_bytes_per_particle,
+                m.rss_before_timing_bytes as f64 / 1048576.0,
+                m.rss_after_timing_bytes as f64 / 1048576.0
             ),
         );
     }

@@ -341,6 +341,10 @@ pub enum Command {
         /// section) at each resolution; writes window_converge.json and README.md.
         #[arg(long)]
         window: bool,
+        /// Converge in time instead: the study at its own resolution and these Courant numbers,
+        /// largest first (the integrator's error against wall time; Richardson in 1/C).
+        #[arg(long, value_delimiter = ',', conflicts_with = "window")]
+        courants: Option<Vec<f64>>,
         #[command(flatten)]
         output: OutArgs,
         #[command(flatten)]
@@ -465,8 +469,21 @@ pub fn main() -> i32 {
         Command::Converge { scene, resolutions, window: true, output, executor, .. } => {
             ladders::converge_window(&scene, &resolutions, &output, &executor)
         }
-        Command::Converge { scene, resolutions, after_contact_s, observables, window: false, output, executor } => {
-            ladders::converge(&scene, &resolutions, after_contact_s, &observables, &output, &executor)
+        Command::Converge {
+            scene,
+            resolutions,
+            after_contact_s,
+            observables,
+            window: false,
+            courants,
+            output,
+            executor,
+        } => {
+            let ladder = match courants {
+                Some(c) => ladders::Ladder::Courant(c),
+                None => ladders::Ladder::Resolution(resolutions),
+            };
+            ladders::converge(&scene, &ladder, after_contact_s, &observables, &output, &executor)
         }
         Command::Calibrate { scene, out, resume, executor } => reports::calibrate(&scene, out, resume, &executor),
         Command::Task { file, threads } => impacts::task(&file, threads),

@@ -390,6 +390,14 @@ fn level_row(l: &crate::study::converge::Level, values: &str) -> String {
     format!("| {} | {} | {} | {:.1} | {values} |", l.particles_per_diameter, l.particles, l.steps, l.wall_time_s)
 }
 
+/// A row of a ladder in time: the Courant number leads.
+fn time_level_row(l: &crate::study::converge::Level, values: &str) -> String {
+    format!(
+        "| {} | {} | {} | {} | {:.1} | {values} |",
+        l.courant, l.particles_per_diameter, l.particles, l.steps, l.wall_time_s
+    )
+}
+
 /// Four decimals in [0.1, 1e4), five significant digits in scientific notation elsewhere (lengths
 /// in metres stay readable).
 fn significant(v: f64) -> String {
@@ -407,15 +415,26 @@ pub fn write_converge(dir: &Path, title: &str, c: &crate::study::converge::Conve
     } else {
         format!("{:.0} ns after first contact", c.after_contact_s * 1e9)
     };
+    let in_time = c.refined == crate::study::converge::Refined::TimeStep;
+    let (lead, what) = if in_time {
+        (
+            "| Courant number | cells across ",
+            " A ladder in time: the estimate is this resolution's value as Δt → 0, and the errors are the time integrator's.",
+        )
+    } else {
+        ("| cells across ", "")
+    };
     let mut s = format!(
-        "# Run time against error: {title}\n\nObservables {when}; code {}.\n\n| cells across | particles | steps | wall (s) | {} |\n|---|---|---|---|{}\n",
+        "# Run time against error: {title}\n\nObservables {when}; code {}.{what}\n\n{lead}| particles | steps | wall (s) | {} |\n|---|---|---|---|{}{}\n",
         output::version(),
         c.observables.join(" | "),
-        "---|".repeat(c.observables.len())
+        "---|".repeat(c.observables.len()),
+        if in_time { "---|" } else { "" }
     );
     for l in &c.levels {
         let values: Vec<String> = l.values.iter().map(|&v| significant(v)).collect();
-        let _ = writeln!(s, "{}", level_row(l, &values.join(" | ")));
+        let row = if in_time { time_level_row(l, &values.join(" | ")) } else { level_row(l, &values.join(" | ")) };
+        let _ = writeln!(s, "{row}");
     }
     let _ = writeln!(
         s,

@@ -295,6 +295,12 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         bodies.push(BodyPlan::new("substrate", m, dp, lattice, Vec2::zeros(), t));
     }
     let two_bodies = bodies.len() > 1;
+    if scene.time.integrator == plan::Integrator::Leapfrog && two_bodies && scene.contact.cohesive_zone.is_some() {
+        return Err(invalid(
+            "time.integrator",
+            "\"leapfrog\" is not available with a cohesive zone (the bonds' secant work needs the midpoint rule's corrector stage); use \"midpoint\" (allowed: \"midpoint\", \"leapfrog\")".into(),
+        ));
+    }
     if !two_bodies && scene.contact.cohesive_zone.is_some() {
         return Err(invalid("contact.cohesive_zone", "bonds form between bodies: a [wall] scene has none".into()));
     }
@@ -309,6 +315,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             acceleration_factor: scene.time.acceleration_factor,
             max_steps: scene.time.max_steps,
             max_energy_drift: scene.time.max_energy_drift,
+            integrator: scene.time.integrator,
         },
         output: plan::OutputControl {
             snapshot_interval_s: scene.output.snapshot_interval_s,

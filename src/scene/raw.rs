@@ -2,6 +2,7 @@
 //! Optional physics is switched on by the presence of its section. Ranges are not checked here but
 //! in `params`, from the one metadata table that also documents every field.
 
+use crate::sph::plan::Integrator;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -147,6 +148,9 @@ pub struct Time {
     /// Largest energy drift, as a fraction of the initial kinetic energy, before a run stops.
     #[serde(default = "default_drift")]
     pub max_energy_drift: f64,
+    /// Time integrator: "midpoint" (default; two rate evaluations per step) or "leapfrog" (one).
+    #[serde(default, skip_serializing_if = "Integrator::is_midpoint")]
+    pub integrator: Integrator,
 }
 
 /// Output cadence.

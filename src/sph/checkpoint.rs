@@ -6,8 +6,9 @@
 //! pure function of positions), the bond history, the counters, the energy ledger, the
 //! invariant extremes, time, step and last Δt. What is not: what the plan fixes (masses, bodies,
 //! constants, the energy at t = 0, which [`Simulation::new`] computes again from the same plan)
-//! and the scratch of a step (the saved state, the rates and the workspace are all overwritten
-//! before they are read in the next step). No random numbers are drawn anywhere, so there is no
+//! and the scratch of a step (the saved state and the workspace are overwritten before they are
+//! read in the next step, and so are the rates under the midpoint rule; the leapfrog's rates of
+//! the last evaluation are read by the next step's first kick, so they are kept). No random numbers are drawn anywhere, so there is no
 //! generator state to keep.
 //!
 //! A checkpoint names its plan by a hash of [`plan_key`] with the end time left out (a finished
@@ -18,6 +19,7 @@
 use super::body::State;
 use super::contact::cohesive_zone::BondHistory;
 use super::integrate::{EnergyLedger, Invariants, Simulation};
+use super::passes::Rates;
 use super::plan::{Plan, fnv1a, plan_key};
 use super::tensor::Vec2;
 use serde::{Deserialize, Serialize};
@@ -55,6 +57,10 @@ pub struct Checkpoint {
     axis_guard_hits: u64,
     ledger: EnergyLedger,
     invariants: Invariants,
+    /// Leapfrog: the rates of the last evaluation, f_n (absent under the midpoint rule and
+    /// before a leapfrog's first step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rates: Option<Rates>,
 }
 
 /// Why a checkpoint cannot be written or used.
@@ -104,6 +110,7 @@ impl Checkpoint {
             axis_guard_hits: k.axis_guard_hits,
             ledger: sim.ledger,
             invariants: sim.invariants,
+            rates: sim.rates_fresh.then(|| sim.rates.clone()),
         }
     }
 
@@ -155,6 +162,16 @@ impl Checkpoint {
         sim.time_s = self.time_s;
         sim.step = self.step;
         sim.last_dt_s = self.last_dt_s;
+        if let Some(rates) = self.rates {
+            if rates.dv_dt.len() != n {
+                return Err(invalid(format!(
+                    "rates of {} particles in the checkpoint, {n} in the plan",
+                    rates.dv_dt.len()
+                )));
+            }
+            sim.rates = rates;
+            sim.rates_fresh = true;
+        }
         Ok(sim)
     }
 }

@@ -1,10 +1,33 @@
-//! Time integration: explicit midpoint (second-order Runge–Kutta predictor–corrector).
+//! Time integration: explicit midpoint (second-order Runge–Kutta predictor–corrector), the
+//! default, or a kick–drift–kick leapfrog that evaluates the rates once per step.
 //!
 //! ```text
-//! y_{n+½} = y_n + Δt/2 f(y_n)          (with plastic return over Δt/2)
-//! y_{n+1} = y_n + Δt   f(y_{n+½})      (with plastic return over Δt, committed)
+//! midpoint:  y_{n+½} = y_n + Δt/2 f(y_n)          (with plastic return over Δt/2)
+//!            y_{n+1} = y_n + Δt   f(y_{n+½})      (with plastic return over Δt, committed)
+//! leapfrog:  w_{n+½} = w_n + Δt/2 f_n             (kick; plastic return over Δt/2, committed)
+//!            x_{n+1} = x_n + Δt v_{n+½}           (drift)
+//!            f_{n+1} = f(x_{n+1}, 2 w_{n+½} − w_n)   (the one evaluation, at the extrapolated state)
+//!            w_{n+1} = w_{n+½} + Δt/2 f_{n+1}     (kick; plastic return over Δt/2, committed)
 //! ```
-//! for y = (x, v, ρ, e, s, ε_p, T). Time step (Monaghan 1992; Gray et al. 2001):
+//! for y = (x, v, ρ, e, s, ε_p, T) and w = y without x. For forces that depend on positions only
+//! the leapfrog is velocity Verlet (second order, symplectic); the rates that depend on v, ρ, e
+//! and s are evaluated at the state extrapolated over the second half step with the first half
+//! step's increment (w_{n+½} + Δt/2 f_n for the fields without a return, the returned increment
+//! for s), which keeps second order with a single evaluation and no return of its own (the
+//! predicted velocity of GADGET-2's kick–drift–kick, Springel 2005, here for every field). f_{n+1}
+//! serves the last kick of step n and the first of step n+1, so it is kept between steps (and
+//! in a checkpoint). The energy ledger books each kick's half of the step with that kick's
+//! rates. Stability: on the undamped oscillator v̇ = −ω s, ṡ = ω v (an elastic wave with stress
+//! as a state, the case of inviscid ringing) neither scheme is stable; per unit time the
+//! amplitude grows at ln|g|/(ωΔt) = 8.8e-4 (leapfrog, ωΔt = 0.15) against 3.4e-3 (midpoint,
+//! ωΔt = 0.3) at equal cost, 8.1e-3 against 3.4e-3 at the same Δt (computed from the
+//! amplification factors); artificial viscosity damps those modes in every study. A staggered
+//! (central-difference) variant that updates stress and density from the half-step velocity
+//! before the forces was tried: stable on that oscillator, but with the corrected-gradient
+//! operator taken at x_{n+1} its Case A shapes and energy converged only at first order in Δt
+//! (flattening error 5.0e-3 / 2.7e-3 / 1.4e-3 at C = 0.3 / 0.15 / 0.075 against 3e-4 of this
+//! scheme at C = 0.3), so it was dropped. Not available with a cohesive zone: the bonds' secant
+//! work (`contact::cohesive_zone`) is written for the midpoint rule's corrector stage. Time step (Monaghan 1992; Gray et al. 2001):
 //! Δt = min(C h / max_i(c_i + |v_i|), a · min_i sqrt(h / |dv_i/dt|)), C the plan's Courant number
 //! (0.3 by default), a its acceleration factor (0.25); with conduction also Δt ≤ 0.1 h² ρ c_p / k.
 //! Steps are shortened to land on output
@@ -41,7 +64,7 @@ use super::kernel::CubicSpline;
 use super::material::Strength;
 use super::neighbours::Neighbours;
 use super::passes::{self, Counters, Rates, Workspace};
-use super::plan::{ActivationMeasure, CohesiveZone, Plan};
+use super::plan::{ActivationMeasure, CohesiveZone, Integrator, Plan};
 use super::tensor::Vec2;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -81,6 +104,8 @@ pub enum SimulationError {
         "invariant broken at step {step} (t = {time_s:.6e} s): {invariant} = {value:.4e}, limit {limit:.4e}{where_}"
     )]
     Invariant { step: u64, time_s: f64, invariant: &'static str, value: f64, limit: f64, where_: String },
+    #[error("the {integrator} integrator does not support {what}")]
+    Unsupported { integrator: &'static str, what: &'static str },
     #[error(
         "energy budget drifted at step {step} (t = {time_s:.6e} s): |ΔE| = {drift:.3e} of the initial kinetic energy, above the limit {limit:e} (time step too large for the contact or the material: lower time.courant)"
     )]
@@ -171,7 +196,10 @@ pub struct Simulation {
     /// Last time step (s).
     pub last_dt_s: f64,
     saved: State,
-    rates: Rates,
+    pub(super) rates: Rates,
+    /// Leapfrog: `rates` hold f_n, the rates the next step's first kick uses (false before the
+    /// first step, after coasting, and always for the midpoint rule).
+    pub(super) rates_fresh: bool,
     ws: Workspace,
     pub(super) x_at_build: Vec<Vec2>,
     plastic_work: Vec<f64>,
@@ -231,6 +259,7 @@ impl Simulation {
             last_dt_s: 0.0,
             saved: particles.state.clone(),
             rates,
+            rates_fresh: false,
             ws,
             x_at_build: Vec::new(),
             plastic_work: vec![0.0; n],
@@ -331,11 +360,15 @@ impl Simulation {
             .min(self.plan.time.end_time_s)
     }
 
-    /// Advance one time step.
     /// The rates of the current state, evaluated as the first stage of a step would (for tests and
-    /// diagnostics; the state is not advanced). Bonds are not formed.
-    pub fn rates_now(&mut self) -> &Rates {
+    /// diagnostics; the state is not advanced). Pressure and sound speed are left at the state
+    /// evaluated, except where a leapfrog carries its last evaluation into the next step: there
+    /// they are put back, so that what the next step reads is left as it was. Bonds are not
+    /// formed.
+    pub fn rates_now(&mut self) -> Rates {
         let state = self.particles.state.clone();
+        let kept = self.rates_fresh.then(|| (self.particles.p.clone(), self.particles.c.clone()));
+        let mut rates = Rates::new(&self.plan, self.particles.len());
         passes::evaluate(
             &self.plan,
             &self.kernel,
@@ -345,12 +378,16 @@ impl Simulation {
             None,
             None,
             &mut self.ws,
-            &mut self.rates,
+            &mut rates,
             &mut self.counters,
         );
-        &self.rates
+        if let Some((p, c)) = kept {
+            (self.particles.p, self.particles.c) = (p, c);
+        }
+        rates
     }
 
+    /// Advance one time step.
     pub fn step(&mut self) -> Result<(), SimulationError> {
         if self.step >= self.plan.time.max_steps {
             return Err(SimulationError::StepLimit {
@@ -359,6 +396,25 @@ impl Simulation {
                 end_time_s: self.plan.time.end_time_s,
             });
         }
+        let dt = match self.plan.time.integrator {
+            Integrator::Midpoint => self.midpoint_step()?,
+            Integrator::Leapfrog => self.leapfrog_step()?,
+        };
+        self.time_s += dt;
+        if (self.time_s - self.plan.time.end_time_s).abs() <= 1e-12 * self.plan.time.end_time_s {
+            self.time_s = self.plan.time.end_time_s;
+        }
+        self.step += 1;
+        self.last_dt_s = dt;
+        self.check()?;
+        // One energy budget per step serves both guards.
+        let energy = super::diagnostics::energy(self);
+        self.check_invariants(&energy)?;
+        self.check_energy(&energy)
+    }
+
+    /// One step of the midpoint rule (returns Δt).
+    fn midpoint_step(&mut self) -> Result<f64, SimulationError> {
         if self.needs_rebuild() {
             self.rebuild_neighbours();
         }
@@ -383,7 +439,7 @@ impl Simulation {
         );
         let dt = self.time_step()?.min(self.next_event() - self.time_s);
 
-        self.advance(0.5 * dt);
+        self.advance(0.5 * dt, Positions::Move);
         let half = std::mem::take(&mut self.particles.state);
         passes::evaluate(
             &self.plan,
@@ -398,12 +454,77 @@ impl Simulation {
             &mut self.counters,
         );
         self.particles.state = half;
-        self.advance(dt);
+        self.advance(dt, Positions::Move);
         if let (Some(bonds), Some(zone)) = (self.bonds.as_mut(), self.plan.contact.and_then(|c| c.cohesive_zone)) {
             bonds.commit(&zone, &self.particles.state.x);
             bonds.activate(&zone, &self.particles.state.x, activation_measure(&zone, &self.particles.state));
         }
+        self.book(dt);
+        Ok(dt)
+    }
 
+    /// One step of the kick–drift–kick leapfrog (returns Δt; see the module header).
+    fn leapfrog_step(&mut self) -> Result<f64, SimulationError> {
+        if self.bonds.is_some() {
+            return Err(SimulationError::Unsupported { integrator: "leapfrog", what: "a cohesive zone" });
+        }
+        if !self.rates_fresh {
+            if self.needs_rebuild() {
+                self.rebuild_neighbours();
+            }
+            self.evaluate_current();
+            self.rates_fresh = true;
+        }
+        self.saved.copy_from(&self.particles.state);
+        let dt = self.time_step()?.min(self.next_event() - self.time_s);
+        self.advance(0.5 * dt, Positions::Keep);
+        self.book(0.5 * dt);
+        self.drift(dt);
+        // saved ← the extrapolated state, then swapped in: the state is evaluated there and
+        // saved = (x_{n+1}, w_{n+½}) is the base of the last kick.
+        extrapolate(&mut self.saved, &self.particles.state);
+        std::mem::swap(&mut self.saved, &mut self.particles.state);
+        if self.needs_rebuild() {
+            self.rebuild_neighbours();
+        }
+        self.evaluate_current();
+        self.advance(0.5 * dt, Positions::Keep);
+        self.book(0.5 * dt);
+        Ok(dt)
+    }
+
+    /// Evaluate the rates at the current state into `rates`.
+    fn evaluate_current(&mut self) {
+        let state = std::mem::take(&mut self.particles.state);
+        passes::evaluate(
+            &self.plan,
+            &self.kernel,
+            &mut self.particles,
+            &state,
+            &self.neighbours,
+            None,
+            None,
+            &mut self.ws,
+            &mut self.rates,
+            &mut self.counters,
+        );
+        self.particles.state = state;
+    }
+
+    /// x = saved x + Δt v for every free particle (the leapfrog's drift), with the axis guard.
+    fn drift(&mut self, dt: f64) {
+        let saved = &self.saved;
+        let fixed = &self.particles.fixed;
+        let st = &mut self.particles.state;
+        st.x.par_iter_mut().zip(&st.v).enumerate().for_each(|(i, (x, v))| {
+            *x = if fixed[i] { saved.x[i] } else { saved.x[i] + v.scale(dt) };
+        });
+        self.axis_guard();
+    }
+
+    /// Book `dt` (s) of the energy ledger with the rates of the last evaluation, and the plastic
+    /// work of the last update.
+    fn book(&mut self, dt: f64) {
         let m = &self.particles.m;
         let visc: f64 = m.iter().zip(&self.rates.av_heating).map(|(m, q)| m * q).sum();
         self.ledger.viscous_dissipation_j_per_m += dt * visc;
@@ -418,17 +539,6 @@ impl Simulation {
         }
         self.ledger.thermal_pressure_work_j_per_m += dt * self.thermal_pressure_power();
         self.ledger.plastic_work_j_per_m += self.plastic_work.iter().sum::<f64>();
-        self.time_s += dt;
-        if (self.time_s - self.plan.time.end_time_s).abs() <= 1e-12 * self.plan.time.end_time_s {
-            self.time_s = self.plan.time.end_time_s;
-        }
-        self.step += 1;
-        self.last_dt_s = dt;
-        self.check()?;
-        // One energy budget per step serves both guards.
-        let energy = super::diagnostics::energy(self);
-        self.check_invariants(&energy)?;
-        self.check_energy(&energy)
     }
 
     /// Power drawn from e by the Grüneisen pressure at the corrector stage, Σ m Γ0 ρ0 e tr ε̇ / ρ
@@ -441,7 +551,7 @@ impl Simulation {
             let super::material::Eos::MieGruneisen(mg) = &b.material.eos;
             let g = mg.gamma0 * mg.rho0;
             for i in b.range.clone() {
-                sum += p.m[i] * g * p.state.e[i] * self.ws.volume_rate(i) / p.state.rho[i];
+                sum += p.m[i] * g * p.state.e[i] * self.rates.volume_rate[i] / p.state.rho[i];
             }
         }
         sum
@@ -594,6 +704,7 @@ impl Simulation {
         self.time_s += dt;
         self.rebuild_neighbours();
         self.counters.coasted_s += dt;
+        self.rates_fresh = false;
     }
 
     /// Run to the end time, calling `on_step` after every step (for outputs and progress).
@@ -665,62 +776,72 @@ impl Simulation {
     }
 
     /// state = saved + dt · rates, then plastic return (plastic work of this update is kept per
-    /// particle; `step` books the final one).
-    fn advance(&mut self, dt: f64) {
-        // Counted as `Plan::passes` declares them (a test holds the two together).
+    /// particle; `book` books it). Positions move with the velocity the state holds on entry (a
+    /// stage of the midpoint rule) or stay at the saved ones (a leapfrog kick).
+    fn advance(&mut self, dt: f64, positions: Positions) {
+        self.count_plastic_passes();
+        let Particles { state, fixed, .. } = &mut self.particles;
+        let saved = &self.saved;
+        let rates = &self.rates;
+        let moving = positions == Positions::Move;
+        state.x.par_iter_mut().zip(&mut state.v).enumerate().for_each(|(i, (x, v))| {
+            if fixed[i] {
+                *x = saved.x[i];
+                *v = Vec2::zeros();
+            } else {
+                *x = if moving { saved.x[i] + v.scale(dt) } else { saved.x[i] };
+                *v = saved.v[i] + rates.dv_dt[i] * dt;
+            }
+        });
+        if moving {
+            self.axis_guard();
+        }
+        let (state, saved, rates) = (&mut self.particles.state, &self.saved, &self.rates);
+        state.rho.par_iter_mut().enumerate().for_each(|(i, r)| *r = saved.rho[i] + dt * rates.drho_dt[i]);
+        state.e.par_iter_mut().enumerate().for_each(|(i, e)| *e = saved.e[i] + dt * rates.de_dt[i]);
+        self.update_temperature(dt);
+        let rho = std::mem::take(&mut self.particles.state.rho);
+        self.update_strength(dt, &rho);
+        self.particles.state.rho = rho;
+        self.plastic_heating();
+    }
+
+    /// Counted as `Plan::passes` declares them (a test holds the two together).
+    fn count_plastic_passes(&mut self) {
         if self.plan.has_plasticity() {
             self.counters.count("plastic_return");
             if self.plan.thermal.is_some() {
                 self.counters.count("plastic_heating");
             }
         }
-        let Particles { bodies, state, fixed, m, .. } = &mut self.particles;
-        let saved = &self.saved;
-        let rates = &self.rates;
-        let thermal = self.plan.thermal;
-        state.x.par_iter_mut().zip(&mut state.v).enumerate().for_each(|(i, (x, v))| {
-            if fixed[i] {
-                *x = saved.x[i];
-                *v = Vec2::zeros();
-            } else {
-                *x = saved.x[i] + v.scale(dt);
-                *v = saved.v[i] + rates.dv_dt[i] * dt;
-            }
-        });
-        if self.plan.geometry == super::plan::Geometry::Axisymmetric {
-            // No ring may reach the axis (its areal mass m/(2π r) would blow up): a particle that
-            // comes within the regularisation length of it is put back there, its radial
-            // velocity no longer inward (as Spheral does within 0.1 h).
-            let guard = super::terms::hoop::AXIS_GUARD * self.kernel.h;
-            let hits = state
-                .x
-                .par_iter_mut()
-                .zip(&mut state.v)
-                .filter(|(x, _)| x.x < guard)
-                .map(|(x, v)| {
-                    x.x = guard;
-                    v.x = v.x.max(0.0);
-                })
-                .count();
-            self.counters.axis_guard_hits += hits as u64;
-        }
-        state.rho.par_iter_mut().enumerate().for_each(|(i, r)| *r = saved.rho[i] + dt * rates.drho_dt[i]);
-        state.e.par_iter_mut().enumerate().for_each(|(i, e)| *e = saved.e[i] + dt * rates.de_dt[i]);
+    }
+
+    /// T = T_saved + Δt (conduction + viscous heating / c_p + thermoelastic term), with the rates
+    /// of the last evaluation (plastic heating is added by [`Simulation::plastic_heating`]).
+    fn update_temperature(&mut self, dt: f64) {
+        let (state, saved, rates) = (&mut self.particles.state, &self.saved, &self.rates);
         if let (Some(t), Some(t0), Some(k)) =
             (state.temperature.as_mut(), saved.temperature.as_ref(), self.thermal.as_ref())
         {
             let heat = &rates.av_heating;
-            let ws = &self.ws;
             let conducted = rates.dtemp_dt.as_deref();
             t.par_iter_mut().enumerate().for_each(|(i, t)| {
                 // Thermoelastic coupling of the heat above T_ref: the Grüneisen pressure of that
                 // heat does work on expansion (and e loses it through σ:L), so T follows.
-                let thermoelastic = -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * ws.volume_rate(i);
+                let thermoelastic = -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * rates.volume_rate[i];
                 let cond = conducted.map_or(0.0, |d| d[i]);
                 *t = t0[i] + dt * (cond + heat[i] / k.c_p[i] + thermoelastic);
             });
         }
-        let State { s: s_all, eps_p, temperature, rho, .. } = state;
+    }
+
+    /// s = saved s + Δt ṡ, with the plastic return over Δt at the state's temperature where the
+    /// body is Johnson–Cook (ε_p and the plastic work per particle, m σ_Y Δε_p / ρ with the
+    /// density `rho`, written too).
+    fn update_strength(&mut self, dt: f64, rho: &[f64]) {
+        let Particles { bodies, state, m, .. } = &mut self.particles;
+        let (saved, rates) = (&self.saved, &self.rates);
+        let State { s: s_all, eps_p, temperature, .. } = state;
         let work = &mut self.plastic_work;
         for b in bodies.iter() {
             let r = b.range.clone();
@@ -748,13 +869,44 @@ impl Simulation {
                             *w = mass[k] * ret.yield_stress_pa * ret.d_eps_p / rho[k];
                         },
                     );
-                    if let (Some(th), Some(t)) = (thermal, temperature.as_mut()) {
-                        let heat = th.taylor_quinney / b.material.thermal.specific_heat_j_per_kg_k;
-                        t[r.clone()].par_iter_mut().enumerate().for_each(|(k, t)| *t += heat * work[k] / mass[k]);
-                    }
                 }
             }
         }
+    }
+
+    /// T += β W_p / (m c_p) for the plastic work of the last update (Taylor–Quinney fraction β).
+    fn plastic_heating(&mut self) {
+        let Particles { bodies, state, m, .. } = &mut self.particles;
+        if let (Some(th), Some(t)) = (self.plan.thermal, state.temperature.as_mut()) {
+            for b in bodies.iter().filter(|b| matches!(b.material.strength, Strength::JohnsonCook(_))) {
+                let r = b.range.clone();
+                let heat = th.taylor_quinney / b.material.thermal.specific_heat_j_per_kg_k;
+                let (work, mass) = (&self.plastic_work[r.clone()], &m[r.clone()]);
+                t[r].par_iter_mut().enumerate().for_each(|(k, t)| *t += heat * work[k] / mass[k]);
+            }
+        }
+    }
+
+    /// Axisymmetric plans: no ring may reach the axis (its areal mass m/(2π r) would blow up): a
+    /// particle that comes within the regularisation length of it is put back there, its radial
+    /// velocity no longer inward (as Spheral does within 0.1 h).
+    fn axis_guard(&mut self) {
+        if self.plan.geometry != super::plan::Geometry::Axisymmetric {
+            return;
+        }
+        let guard = super::terms::hoop::AXIS_GUARD * self.kernel.h;
+        let state = &mut self.particles.state;
+        let hits = state
+            .x
+            .par_iter_mut()
+            .zip(&mut state.v)
+            .filter(|(x, _)| x.x < guard)
+            .map(|(x, v)| {
+                x.x = guard;
+                v.x = v.x.max(0.0);
+            })
+            .count();
+        self.counters.axis_guard_hits += hits as u64;
     }
 
     /// Look for the first particle in a non-physical state.
@@ -797,6 +949,28 @@ impl Simulation {
                 value,
                 reason,
             }),
+        }
+    }
+}
+
+/// Whether an update moves the positions (midpoint stages) or keeps them (leapfrog kicks).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Positions {
+    Move,
+    Keep,
+}
+
+/// `start` ← the leapfrog's extrapolated state 2 `half` − `start` (x taken from `half`): every
+/// field continued over the second half step with the increment of the first.
+fn extrapolate(start: &mut State, half: &State) {
+    start.x.clone_from(&half.x);
+    start.v.par_iter_mut().zip(&half.v).for_each(|(a, b)| *a = b * 2.0 - *a);
+    start.rho.par_iter_mut().zip(&half.rho).for_each(|(a, b)| *a = 2.0 * b - *a);
+    start.e.par_iter_mut().zip(&half.e).for_each(|(a, b)| *a = 2.0 * b - *a);
+    start.s.par_iter_mut().zip(&half.s).for_each(|(a, b)| *a = *b * 2.0 - *a);
+    for (a, b) in [(&mut start.eps_p, &half.eps_p), (&mut start.temperature, &half.temperature)] {
+        if let (Some(a), Some(b)) = (a.as_mut(), b.as_ref()) {
+            a.par_iter_mut().zip(b).for_each(|(a, b)| *a = 2.0 * b - *a);
         }
     }
 }

@@ -27,8 +27,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// Rates of change of the integrated fields, plus per-particle diagnostics of one stage.
-#[derive(Clone, Debug, Default)]
+/// Rates of change of the integrated fields, plus per-particle diagnostics of one stage. The
+/// leapfrog integrator carries them from one step to the next, so a checkpoint keeps them.
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct Rates {
     pub dv_dt: Vec<Vec2>,
     pub drho_dt: Vec<f64>,
@@ -48,6 +49,9 @@ pub struct Rates {
     pub interface_heating: Option<Vec<f64>>,
     /// Power of the cohesive bond forces, all bonds together (W/m).
     pub bond_power: f64,
+    /// Volumetric strain rate tr ε̇ per particle (1/s; the hoop strain rate included in RZ), for
+    /// the thermoelastic temperature term and the ledger of Grüneisen work.
+    pub volume_rate: Vec<f64>,
 }
 
 /// Counters of what ran, for tests and reports.
@@ -156,6 +160,7 @@ impl Rates {
             interface_heating: (plan.contact.is_some() || plan.wall.is_some()).then(|| vec![0.0; n]),
             tensile_power: plan.artificial_stress.map(|_| vec![0.0; n]),
             bond_power: 0.0,
+            volume_rate: vec![0.0; n],
         }
     }
 }
@@ -381,6 +386,8 @@ pub fn evaluate(
     }
 
     ws.mu = mu;
+    let ws = &*ws;
+    rates.volume_rate.par_iter_mut().enumerate().for_each(|(i, r)| *r = ws.volume_rate(i));
     let fixed = &particles.fixed;
     rates.dv_dt.par_iter_mut().enumerate().for_each(|(i, a)| {
         if fixed[i] {

@@ -221,6 +221,28 @@ pub struct TimeControl {
     /// A run whose total energy drifts by more than this fraction of the initial kinetic energy
     /// stops with a diagnosis (checked every 10 steps; off when nothing moves at t = 0).
     pub max_energy_drift: f64,
+    /// Time integrator (see `integrate`). Left out of the plan's key when it is the midpoint rule,
+    /// so keys, caches and checkpoints of plans written before it existed stay valid.
+    #[serde(skip_serializing_if = "Integrator::is_midpoint")]
+    pub integrator: Integrator,
+}
+
+/// The time integrator of a plan (see `integrate` for both schemes).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Explicit midpoint rule: two rate evaluations per step.
+    #[default]
+    Midpoint,
+    /// Kick–drift–kick leapfrog with an extrapolated state at the evaluation: one rate
+    /// evaluation per step.
+    Leapfrog,
+}
+
+impl Integrator {
+    pub fn is_midpoint(&self) -> bool {
+        *self == Integrator::Midpoint
+    }
 }
 
 /// Output cadence.

@@ -9,6 +9,10 @@
 //!
 //! Scaling: the same at a ladder of resolutions; the exponent of time per step against
 //! particles is the least-squares slope in log–log (1 means linear).
+//!
+//! Memory: the process's peak resident set (VmHWM of `/proc/self/status`, Linux) over the
+//! particle count, and its resident set before and after the timed steps (equal when a long run
+//! does not grow).
 
 use super::impact;
 use crate::sph::{Plan, Simulation};
@@ -35,6 +39,29 @@ pub struct Bench {
     /// Directed pairs visited per step by the pair loops (two stages).
     pub pair_visits_per_step: f64,
     pub timings: Vec<Timing>,
+    /// Resident memory; `None` where `/proc/self/status` cannot be read.
+    pub memory: Option<Memory>,
+}
+
+/// Resident memory of this process around a timing (bytes).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Memory {
+    /// Peak resident set so far (VmHWM).
+    pub peak_rss_bytes: u64,
+    /// `peak_rss_bytes` over the particle count.
+    pub peak_rss_bytes_per_particle: f64,
+    /// Resident set (VmRSS) before the first timed step.
+    pub rss_before_timing_bytes: u64,
+    /// Resident set after the last timed step.
+    pub rss_after_timing_bytes: u64,
+}
+
+/// A field of `/proc/self/status` in bytes (the file gives kB).
+fn proc_status_bytes(field: &str) -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with(field))?;
+    let kb: u64 = line[field.len()..].trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// Step `start` `steps` times on `threads` threads.
@@ -68,16 +95,28 @@ pub fn bench_plan(plan: Plan, after_contact_s: f64, steps: u64, threads: &[usize
     let (start, _) = impact::run_past_contact(plan, after_contact_s, true).map_err(|e| e.to_string())?;
     let mut timings = Vec::new();
     let mut visits = 0.0;
+    let rss_before = proc_status_bytes("VmRSS:");
     for &t in threads {
         let (timing, v) = time_steps(&start, steps, t)?;
         visits = v;
         timings.push(timing);
     }
+    let particles = start.particles.len();
+    let memory = match (proc_status_bytes("VmHWM:"), rss_before, proc_status_bytes("VmRSS:")) {
+        (Some(peak), Some(before), Some(after)) => Some(Memory {
+            peak_rss_bytes: peak,
+            peak_rss_bytes_per_particle: peak as f64 / particles as f64,
+            rss_before_timing_bytes: before,
+            rss_after_timing_bytes: after,
+        }),
+        _ => None,
+    };
     Ok(Bench {
-        particles: start.particles.len(),
+        particles,
         list_pairs: start.neighbours.same.len() + start.neighbours.cross.len(),
         pair_visits_per_step: visits,
         timings,
+        memory,
     })
 }
 

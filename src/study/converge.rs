@@ -1,5 +1,6 @@
-//! Run time against error: the same impact at a ladder of resolutions, with the observed order of
-//! convergence and a Richardson estimate of the converged value of each observable.
+//! Run time against error: the same impact at a ladder of resolutions (or, in time, of Courant
+//! numbers at one resolution), with the observed order of convergence and a Richardson estimate of
+//! the converged value of each observable.
 //!
 //! For three resolutions with refinement ratios r21 = n2/n1, r32 = n3/n2 (n cells across the
 //! particle) and values f1, f2, f3, the observed order p solves
@@ -8,7 +9,9 @@
 //! When the differences change sign but shrink (oscillatory convergence), the order is taken from
 //! their magnitudes, as the grid convergence index does (Roache 1998, §5.9), and the record says
 //! so; when they change sign and do not shrink, or p is not in (0.2, 8), no estimate is given.
-//! Errors of every resolution are then |f − f∞|.
+//! Errors of every resolution are then |f − f∞|. A ladder in time refines Δt ∝ C at fixed
+//! resolution and takes n = 1/C in the same formulas: its estimate is the value of that
+//! resolution's semi-discrete solution, and its errors are the time integrator's.
 
 use super::StudyError;
 use super::executor::{Executor, Local, Task, Work, states};
@@ -17,10 +20,23 @@ use super::observables;
 use crate::sph::Plan;
 use serde::Serialize;
 
-/// One resolution of the ladder.
+/// What a ladder refines.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Refined {
+    /// The particle spacing (cells across the particle), at the study's Courant number.
+    #[default]
+    Resolution,
+    /// The time step (the Courant number), at the study's resolution.
+    TimeStep,
+}
+
+/// One level of the ladder.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Level {
     pub particles_per_diameter: u32,
+    /// Courant number of the level's plan.
+    pub courant: f64,
     pub particles: usize,
     pub steps: u64,
     pub wall_time_s: f64,
@@ -53,6 +69,8 @@ pub struct Estimate {
 /// The study.
 #[derive(Clone, Debug, Serialize)]
 pub struct Convergence {
+    /// What the ladder refines.
+    pub refined: Refined,
     pub after_contact_s: f64,
     /// The observables followed (registry names), in the order of every level's values.
     pub observables: Vec<&'static str>,
@@ -106,21 +124,23 @@ pub fn run(
     let work = Work::PastContact { after_contact_s };
     let levels: Vec<(u32, Task)> =
         resolutions.iter().map(|&n| (n, Task::from_plan(plan_for(n), work, Criteria::default()))).collect();
-    run_on(&Local { across: false }, &levels, observables)
+    run_on(&Local { across: false }, &levels, observables, Refined::Resolution)
 }
 
-/// Run the ladder's levels (`(cells across, task)`, coarsest first, every task a
-/// `Work::PastContact`) as one batch on `executor`.
+/// Run the ladder's levels (`(cells across, task)`, coarsest first — the largest Courant number
+/// first for a ladder in time —, every task a `Work::PastContact`) as one batch on `executor`.
 pub fn run_on(
     executor: &dyn Executor,
     ladder: &[(u32, Task)],
     observables: &[&'static observables::Observable],
+    refined: Refined,
 ) -> Result<Convergence, StudyError> {
     let (after_contact_s, states) = states(executor, ladder)?;
     let levels: Vec<Level> = states
         .into_iter()
-        .map(|(n, _, s)| Level {
+        .map(|(n, task, s)| Level {
             particles_per_diameter: n,
+            courant: task.plan.time.courant,
             particles: s.particles,
             steps: s.steps,
             wall_time_s: s.wall_time_s,
@@ -133,11 +153,11 @@ pub fn run_on(
     let mut estimates = Vec::new();
     if levels.len() >= 3 {
         let k = levels.len();
-        let n = [
-            levels[k - 3].particles_per_diameter as f64,
-            levels[k - 2].particles_per_diameter as f64,
-            levels[k - 1].particles_per_diameter as f64,
-        ];
+        let fineness = |l: &Level| match refined {
+            Refined::Resolution => l.particles_per_diameter as f64,
+            Refined::TimeStep => 1.0 / l.courant,
+        };
+        let n = [fineness(&levels[k - 3]), fineness(&levels[k - 2]), fineness(&levels[k - 1])];
         for (o, name) in observables.iter().map(|o| o.name).enumerate() {
             let f = [levels[k - 3].values[o], levels[k - 2].values[o], levels[k - 1].values[o]];
             let (p, est, note) = richardson(n, f);
@@ -150,5 +170,11 @@ pub fn run_on(
             });
         }
     }
-    Ok(Convergence { after_contact_s, observables: observables.iter().map(|o| o.name).collect(), levels, estimates })
+    Ok(Convergence {
+        refined,
+        after_contact_s,
+        observables: observables.iter().map(|o| o.name).collect(),
+        levels,
+        estimates,
+    })
 }

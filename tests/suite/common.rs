@@ -42,7 +42,14 @@ pub fn run_steps(plan: Plan, steps: u64) -> Simulation {
 
 /// The suite's usual time control: Courant 0.3, acceleration factor 0.25, drift guard 5 %.
 pub fn time_control(end_time_s: f64, max_steps: u64) -> plan::TimeControl {
-    plan::TimeControl { end_time_s, courant: 0.3, acceleration_factor: 0.25, max_steps, max_energy_drift: 0.05 }
+    plan::TimeControl {
+        end_time_s,
+        courant: 0.3,
+        acceleration_factor: 0.25,
+        max_steps,
+        max_energy_drift: 0.05,
+        integrator: Default::default(),
+    }
 }
 
 /// A plan of one body at rest or moving as given, with the suite's usual controls: Courant 0.3,

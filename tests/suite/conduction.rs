@@ -50,6 +50,7 @@ fn conduction_matches_error_function_and_conserves_heat() {
             acceleration_factor: 0.25,
             max_steps: 1_000_000,
             max_energy_drift: 0.05,
+            integrator: Default::default(),
         },
         output: plan::OutputControl { snapshot_interval_s: t_end, history_interval_s: t_end },
         artificial_viscosity: None,

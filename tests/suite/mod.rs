@@ -8,6 +8,7 @@ mod conservation;
 mod converge;
 mod fuzz;
 mod impact;
+mod integrators;
 mod invariants;
 mod judgement;
 mod kernel;

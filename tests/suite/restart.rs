@@ -82,10 +82,18 @@ fn paused_and_restarted_run_is_bit_identical_to_one_that_never_stopped() {
 }
 
 /// In RZ (mirror pair lists, ring masses, the axis guard) a simulation restored from its encoded
-/// checkpoint takes the same steps as the one it was taken from.
+/// checkpoint takes the same steps as the one it was taken from, under either integrator (the
+/// leapfrog carries its last rates in the checkpoint).
 #[test]
 fn axisymmetric_simulation_continues_identically_from_its_checkpoint() {
-    let plan = common::plan(CASE_A_RZ, &["resolution.particles_per_diameter=8"]);
+    for integrator in ["midpoint", "leapfrog"] {
+        continues_identically(integrator);
+    }
+}
+
+fn continues_identically(integrator: &str) {
+    let set = format!("time.integrator=\"{integrator}\"");
+    let plan = common::plan(CASE_A_RZ, &["resolution.particles_per_diameter=8", &set]);
     let mut a = Simulation::new(plan.clone());
     a.coast(a.free_flight_time());
     for _ in 0..150 {

@@ -26,12 +26,15 @@ fn case_a_coarse_runs_and_flattens() {
     assert!(diagnostics::max_temperature(&sim).unwrap() > 350.0);
 }
 
-fn summary_numbers(threads: usize) -> serde_json::Value {
+fn summary_numbers(threads: usize, integrator: &str) -> serde_json::Value {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
-        let plan = common::plan(CASE_A, &["resolution.particles_per_diameter=10"]);
+        let set = format!("time.integrator=\"{integrator}\"");
+        let plan = common::plan(CASE_A, &["resolution.particles_per_diameter=10", &set]);
         let mut sim = Simulation::new(plan);
         let e0 = diagnostics::energy(&sim);
+        // Past the free flight, so that the 150 steps include the contact.
+        sim.coast(sim.free_flight_time());
         while sim.step < 150 {
             sim.step().unwrap();
         }
@@ -43,12 +46,15 @@ fn summary_numbers(threads: usize) -> serde_json::Value {
     })
 }
 
-/// The same run at 1 and 2 threads gives bit-identical summary numbers (JSON prints f64 exactly).
+/// The same run at 1 and 2 threads gives bit-identical summary numbers (JSON prints f64 exactly),
+/// under either integrator.
 #[test]
 fn results_are_identical_at_one_and_two_threads() {
-    let one = summary_numbers(1);
-    let two = summary_numbers(2);
-    assert_eq!(one, two);
+    for integrator in ["midpoint", "leapfrog"] {
+        let one = summary_numbers(1, integrator);
+        let two = summary_numbers(2, integrator);
+        assert_eq!(one, two, "{integrator}");
+    }
 }
 
 /// A far too large Courant number makes the run blow up: it stops with a diagnosis naming the
