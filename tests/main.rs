@@ -20,6 +20,8 @@
 //! - `reports`       report pages pinned by snapshots
 //! - `window_regression`  CI regression on the recorded v_cr and v_max (seed, strong adhesion,
 //!                   calibrated)
+//! - `integrators`   midpoint and leapfrog: second order in time (inviscid ringing block),
+//!                   the leapfrog's invariants and shapes on Case A, its refusal with bonds
 //! - `restart`       checkpoint and restart: a paused run continued is bit-identical; refusals
 //! - `slurm`         the Slurm executor against the local one on a one-node cluster (same answers,
 //!                   resume, resubmission, requeue from a checkpoint); refusals before submitting

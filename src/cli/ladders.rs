@@ -283,13 +283,14 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
         say(
             &bar,
             format!(
-                "{} thread(s): {} particles, {} list pairs, {:.0} pair visits per step, {:.3e} particle-steps/s, {:.3e} pair visits/s",
+                "{} thread(s): {} particles, {} list pairs, {:.0} pair visits per step, {:.3e} particle-steps/s, {:.3e} pair visits/s, resident set grew by {} bytes over the steps",
                 t.threads,
                 main.particles,
                 main.list_pairs,
                 main.pair_visits_per_step,
                 t.particle_steps_per_s,
-                t.pair_visits_per_s
+                t.pair_visits_per_s,
+                t.rss_growth_bytes.map_or("?".into(), |b| b.to_string())
             ),
         );
     }
@@ -297,7 +298,7 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
         say(
             &bar,
             format!(
-                "memory: peak resident {:.1} MiB ({:.0} bytes per particle); resident {:.1} → {:.1} MiB over the timed steps",
+                "memory: peak resident {:.1} MiB ({:.0} bytes per particle); resident {:.1} MiB before the timings, {:.1} MiB after",
                 m.peak_rss_bytes as f64 / 1048576.0,
                 m.peak_rss_bytes_per_particle,
                 m.rss_before_timing_bytes as f64 / 1048576.0,

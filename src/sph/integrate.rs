@@ -21,13 +21,22 @@
 //! as a state, the case of inviscid ringing) neither scheme is stable; per unit time the
 //! amplitude grows at ln|g|/(ωΔt) = 8.8e-4 (leapfrog, ωΔt = 0.15) against 3.4e-3 (midpoint,
 //! ωΔt = 0.3) at equal cost, 8.1e-3 against 3.4e-3 at the same Δt (computed from the
-//! amplification factors); artificial viscosity damps those modes in every study. A staggered
+//! amplification factors). On damping (the artificial viscosity's negative real rates hλ) it
+//! is stable to about hλ = −1, the midpoint rule to −2. Measured on Case A at 20 cells (plane
+//! strain, 14 716 particles): at C = 0.3 the leapfrog stops at 78 ns on the dissipation
+//! invariant (1.011 of the energy supplied; the total energy had risen by 1 % from 50 ns on),
+//! at C = 0.2 and 0.15 it runs to 250 ns keeping every invariant (energy error 1.6e-3 and
+//! 8.7e-4 of KE0, midpoint at C = 0.3: 1.2e-3) with shapes within 0.1 % of the midpoint rule's.
+//! A step costs 0.69 of a midpoint step there, so at C = 0.2 a run costs about what the midpoint
+//! rule's does at 0.3: the midpoint rule stays the default. Tried and dropped: a staggered
 //! (central-difference) variant that updates stress and density from the half-step velocity
-//! before the forces was tried: stable on that oscillator, but with the corrected-gradient
-//! operator taken at x_{n+1} its Case A shapes and energy converged only at first order in Δt
-//! (flattening error 5.0e-3 / 2.7e-3 / 1.4e-3 at C = 0.3 / 0.15 / 0.075 against 3e-4 of this
-//! scheme at C = 0.3), so it was dropped. Not available with a cohesive zone: the bonds' secant
-//! work (`contact::cohesive_zone`) is written for the midpoint rule's corrector stage. Time step (Monaghan 1992; Gray et al. 2001):
+//! before the forces (stable on the oscillator, but with the corrected-gradient operator taken
+//! at x_{n+1} its Case A shapes converged only at first order in Δt: flattening error 5.0e-3 /
+//! 2.7e-3 / 1.4e-3 at C = 0.3 / 0.15 / 0.075, against 3e-4 of this scheme at C = 0.3), and an
+//! Adams–Bashforth-2 predictor in place of Euler's (stable and dissipative on the oscillator,
+//! but stable only to hλ ≈ −0.5 on damping: Case A at 20 cells blew up at 46 ns). Not
+//! available with a cohesive zone: the bonds' secant work (`contact::cohesive_zone`) is written
+//! for the midpoint rule's corrector stage. Time step (Monaghan 1992; Gray et al. 2001):
 //! Δt = min(C h / max_i(c_i + |v_i|), a · min_i sqrt(h / |dv_i/dt|)), C the plan's Courant number
 //! (0.3 by default), a its acceleration factor (0.25); with conduction also Δt ≤ 0.1 h² ρ c_p / k.
 //! Steps are shortened to land on output

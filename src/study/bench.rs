@@ -11,8 +11,8 @@
 //! particles is the least-squares slope in log–log (1 means linear).
 //!
 //! Memory: the process's peak resident set (VmHWM of `/proc/self/status`, Linux) over the
-//! particle count, and its resident set before and after the timed steps (equal when a long run
-//! does not grow).
+//! particle count, and, per timing, how much the resident set grew between its first and last
+//! step (zero when a long run does not grow).
 
 use super::impact;
 use crate::sph::{Plan, Simulation};
@@ -28,6 +28,9 @@ pub struct Timing {
     pub seconds_per_step: f64,
     pub particle_steps_per_s: f64,
     pub pair_visits_per_s: f64,
+    /// Resident set after the last timed step minus after the first (bytes; `None` where
+    /// `/proc/self/status` cannot be read): what the step loop itself keeps allocating.
+    pub rss_growth_bytes: Option<i64>,
 }
 
 /// Timings of one state at several thread counts.
@@ -50,9 +53,10 @@ pub struct Memory {
     pub peak_rss_bytes: u64,
     /// `peak_rss_bytes` over the particle count.
     pub peak_rss_bytes_per_particle: f64,
-    /// Resident set (VmRSS) before the first timed step.
+    /// Resident set (VmRSS) before the timings (each timing steps its own copy of the state, so
+    /// the resident set after them holds more; the growth of one timing is in [`Timing`]).
     pub rss_before_timing_bytes: u64,
-    /// Resident set after the last timed step.
+    /// Resident set after the last timing.
     pub rss_after_timing_bytes: u64,
 }
 
@@ -69,13 +73,18 @@ pub fn time_steps(start: &Simulation, steps: u64, threads: usize) -> Result<(Tim
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
     let mut sim = start.clone();
     let before = sim.counters.same_pair_visits + sim.counters.cross_pair_visits;
+    let mut rss_after_first = None;
     let seconds = pool.install(|| {
         let t0 = Instant::now();
-        for _ in 0..steps {
+        for k in 0..steps {
             sim.step()?;
+            if k == 0 {
+                rss_after_first = proc_status_bytes("VmRSS:");
+            }
         }
         Ok::<f64, crate::sph::SimulationError>(t0.elapsed().as_secs_f64())
     });
+    let rss_growth_bytes = rss_after_first.zip(proc_status_bytes("VmRSS:")).map(|(a, b)| b as i64 - a as i64);
     let seconds = seconds.map_err(|e| e.to_string())?;
     let visits = (sim.counters.same_pair_visits + sim.counters.cross_pair_visits - before) as f64;
     let n = sim.particles.len() as f64;
@@ -86,6 +95,7 @@ pub fn time_steps(start: &Simulation, steps: u64, threads: usize) -> Result<(Tim
         seconds_per_step: seconds / steps as f64,
         particle_steps_per_s: n * steps as f64 / seconds,
         pair_visits_per_s: visits / seconds,
+        rss_growth_bytes,
     };
     Ok((timing, visits / steps as f64))
 }

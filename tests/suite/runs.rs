@@ -307,3 +307,30 @@ fn vtu_snapshot_round_trips() {
     assert!(arrays[4].values.iter().any(|v| *v != 0.0) && arrays[4].values.contains(&0.0));
     assert!(st.rho.iter().any(|r| *r != st.rho[0]));
 }
+
+/// `bench` reports the process's peak resident memory per particle and, per timing, how much the
+/// resident set grew over the timed steps (Linux; the fields are absent elsewhere).
+#[test]
+fn bench_reports_memory_per_particle() {
+    let dir = std::env::temp_dir().join(format!("coldspray-bench-memory-{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_coldspray"))
+        .args(["bench", common::root(CASE_A).to_str().unwrap(), "--steps", "3", "--threads", "1"])
+        .args(["--set", "resolution.particles_per_diameter=8", "--after-contact-s", "5e-9", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("bench.json")).unwrap()).unwrap();
+    let bench = &v["bench"];
+    let particles = bench["particles"].as_f64().unwrap();
+    let memory = &bench["memory"];
+    let peak = memory["peak_rss_bytes"].as_f64().unwrap();
+    // A particle's state, rates, workspace and pair lists take some hundreds of bytes; the whole
+    // process (binary, thread pool, allocator) more: a peak below 100 bytes or above 1 MB per
+    // particle would be a wrong reading.
+    let per_particle = memory["peak_rss_bytes_per_particle"].as_f64().unwrap();
+    assert!((per_particle - peak / particles).abs() <= 1e-9 * per_particle);
+    assert!((100.0..1e6).contains(&per_particle), "{per_particle} bytes per particle");
+    assert!(bench["timings"][0]["rss_growth_bytes"].is_i64(), "{}", bench["timings"][0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
