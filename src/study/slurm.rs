@@ -11,7 +11,8 @@
 //! only the rest: that is how a window search or a calibration resumes.
 //!
 //! A batch: write the missing tasks, `sbatch --parsable --array=0-(n-1)`, poll `squeue` until the
-//! array has left the queue (`sbatch --wait` polls on a slow fixed back-off; see
+//! array has left the queue — with results missing, still gone after a pause, since a requeued
+//! task is briefly off the list — (`sbatch --wait` polls on a slow fixed back-off; see
 //! `shared/reference/slurm.md`), read the result files (not the job records: without an
 //! accounting database they vanish), and resubmit the tasks without a result up to `retries`
 //! times. A task that still has none stops the batch with its log's tail and the command that
@@ -36,6 +37,11 @@ use std::time::Duration;
 
 /// Exit status of a task that checkpointed and asked to be requeued.
 pub const REQUEUED: i32 = 75;
+
+/// An array that has left the queue with results missing is looked for again this many times,
+/// this long apart, before its tasks count as ended (a requeue may be in progress).
+const REQUEUE_REREADS: usize = 3;
+const REQUEUE_SETTLE: Duration = Duration::from_secs(5);
 
 /// How the Slurm executor submits (the CLI's `--slurm-*` options).
 #[derive(Clone, Debug)]
@@ -218,9 +224,27 @@ impl Executor for Slurm {
                         results[i] = Some(r);
                     }
                 }
-                let queued = command("squeue", &["-h", "-j", &job, "-o", "%i"]).map_err(err)?;
-                if queued.trim().is_empty() {
-                    break;
+                let queued = || command("squeue", &["-h", "-j", &job, "-o", "%i"]).map_err(err);
+                if queued()?.trim().is_empty() {
+                    if pending.iter().all(|&i| results[i].is_some()) {
+                        break;
+                    }
+                    // An array whose task asked to be requeued can be off the list for a moment
+                    // before Slurm lists it again as pending: taken for gone at once, its task
+                    // was submitted a second time beside the requeued job (seen once in CI, the
+                    // machine loaded: two jobs continued the same checkpoint). So an empty list
+                    // with results missing is read again after pauses before it counts.
+                    let mut back = false;
+                    for _ in 0..REQUEUE_REREADS {
+                        std::thread::sleep(REQUEUE_SETTLE);
+                        if !queued()?.trim().is_empty() {
+                            back = true;
+                            break;
+                        }
+                    }
+                    if !back {
+                        break;
+                    }
                 }
             }
             for &i in &pending {

@@ -234,6 +234,9 @@ fn slurm_task_stopped_at_its_time_limit_continues_from_its_checkpoint() {
         std::fs::read_to_string(std::fs::read_dir(dir.join("logs")).unwrap().next().unwrap().unwrap().path()).unwrap();
     assert!(log.contains("checkpoint written, requeued"), "{log}");
     assert!(log.contains("continuing from its checkpoint"), "{log}");
+    // The requeued job finished the task: the driver did not submit it a second time while the
+    // requeue was in progress (it once did, and two jobs continued the same checkpoint).
+    assert_eq!(batches(&dir), 1, "one submission; the requeue continued it");
     assert_eq!(timeless(r[0].clone()), local);
     assert!(
         !std::fs::read_dir(dir.join("tasks"))
