@@ -375,21 +375,9 @@ impl Simulation {
     /// they are put back, so that what the next step reads is left as it was. Bonds are not
     /// formed.
     pub fn rates_now(&mut self) -> Rates {
-        let state = self.particles.state.clone();
         let kept = self.rates_fresh.then(|| (self.particles.p.clone(), self.particles.c.clone()));
         let mut rates = Rates::new(&self.plan, self.particles.len());
-        passes::evaluate(
-            &self.plan,
-            &self.kernel,
-            &mut self.particles,
-            &state,
-            &self.neighbours,
-            None,
-            None,
-            &mut self.ws,
-            &mut rates,
-            &mut self.counters,
-        );
+        self.evaluate_into(&mut rates);
         if let Some((p, c)) = kept {
             (self.particles.p, self.particles.c) = (p, c);
         }
@@ -502,8 +490,15 @@ impl Simulation {
         Ok(dt)
     }
 
-    /// Evaluate the rates at the current state into `rates`.
+    /// Evaluate the rates at the current state into the simulation's own `rates`.
     fn evaluate_current(&mut self) {
+        let mut rates = std::mem::take(&mut self.rates);
+        self.evaluate_into(&mut rates);
+        self.rates = rates;
+    }
+
+    /// Evaluate the rates at the current state into `rates`, bonds left out.
+    fn evaluate_into(&mut self, rates: &mut Rates) {
         let state = std::mem::take(&mut self.particles.state);
         passes::evaluate(
             &self.plan,
@@ -514,7 +509,7 @@ impl Simulation {
             None,
             None,
             &mut self.ws,
-            &mut self.rates,
+            rates,
             &mut self.counters,
         );
         self.particles.state = state;
