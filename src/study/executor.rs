@@ -22,7 +22,6 @@ use crate::scene::{Study, raw};
 use crate::sph::Plan;
 use crate::sph::checkpoint::CheckpointError;
 use crate::sph::plan::{fnv1a, plan_key};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -315,8 +314,9 @@ impl Output {
     }
 }
 
-/// The tasks of a batch at once on this machine's rayon pool, each on a pool of one thread
-/// (`across`, the default), or one after another on all threads.
+/// The tasks of a batch side by side on this machine, as many at once as the current rayon pool
+/// has threads, each on a pool of one thread (`across`, the default), or one after another on all
+/// threads.
 #[derive(Clone, Copy, Debug)]
 pub struct Local {
     pub across: bool,
@@ -336,7 +336,7 @@ impl Executor for Local {
             Ok(r)
         };
         if self.across {
-            tasks.par_iter().map(|t| one(t, 1)).collect()
+            across(tasks, rayon::current_num_threads(), |t| one(t, 1))
         } else {
             tasks.iter().map(|t| one(t, rayon::current_num_threads())).collect()
         }
@@ -349,6 +349,42 @@ impl Executor for Local {
     fn threads_per_run(&self) -> usize {
         if self.across { 1 } else { rayon::current_num_threads() }
     }
+}
+
+/// `run` on every task, at most `workers` at once, each on a thread of its own; the outputs in
+/// task order, or the first error in task order (no task is started after one has failed).
+///
+/// Why not `par_iter`: a task builds its own one-thread pool, and a rayon worker that waits on
+/// another pool steals from its own meanwhile, so every task of the batch started at once
+/// (seven runs of a window scan on one core, all resident), whatever the thread count.
+pub fn across<I: Sync, T: Send, E: Send>(
+    tasks: &[I],
+    workers: usize,
+    run: impl Fn(&I) -> Result<T, E> + Sync,
+) -> Result<Vec<T>, E> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    let done: Mutex<Vec<(usize, Result<T, E>)>> = Mutex::new(Vec::with_capacity(tasks.len()));
+    std::thread::scope(|scope| {
+        for _ in 0..workers.clamp(1, tasks.len().max(1)) {
+            scope.spawn(|| {
+                while !failed.load(Ordering::SeqCst) {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(task) = tasks.get(i) else { break };
+                    let r = run(task);
+                    if r.is_err() {
+                        failed.store(true, Ordering::SeqCst);
+                    }
+                    done.lock().expect("no worker panics holding the lock").push((i, r));
+                }
+            });
+        }
+    });
+    let mut done = done.into_inner().expect("no worker panics holding the lock");
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 /// Run the `Work::PastContact` tasks of `keyed` as one batch: their common time after contact

@@ -314,3 +314,29 @@ fn slurm_calibration_matches_local() {
     assert_eq!(local, remote);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The local executor's batch runner keeps to its worker count (the rayon version it replaces
+/// started every task of a batch at once: a waiting worker stole the next task), hands the
+/// outputs back in task order, and starts nothing after a task has failed.
+#[test]
+fn local_batches_run_at_most_their_workers_at_once_in_task_order() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let (running, most, started) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
+    let work = |&i: &usize| -> Result<usize, String> {
+        started.fetch_add(1, Ordering::SeqCst);
+        let now = running.fetch_add(1, Ordering::SeqCst) + 1;
+        most.fetch_max(now, Ordering::SeqCst);
+        std::thread::sleep(Duration::from_millis(20));
+        running.fetch_sub(1, Ordering::SeqCst);
+        if i == 3 { Err(format!("task {i} failed")) } else { Ok(10 * i) }
+    };
+    let ok: Vec<usize> = (0..7).filter(|&i| i != 3).collect();
+    let out = coldspray::study::executor::across(&ok, 2, work).unwrap();
+    assert_eq!(out, ok.iter().map(|i| 10 * i).collect::<Vec<_>>());
+    assert_eq!(most.load(Ordering::SeqCst), 2, "two workers: at most two tasks at once, and both used");
+    started.store(0, Ordering::SeqCst);
+    let all: Vec<usize> = (0..12).collect();
+    let err = coldspray::study::executor::across(&all, 1, work).unwrap_err();
+    assert_eq!(err, "task 3 failed");
+    assert_eq!(started.load(Ordering::SeqCst), 4, "one worker: nothing is started after task 3 fails");
+}
