@@ -179,6 +179,21 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             }
             _ => {}
         }
+        // The parameter table bounds threshold and ramp for every measure at once; each measure
+        // has its own plausible range (a plastic strain of 1e9 is a unit mistake).
+        let (measure, unit, max) = match a.measure {
+            plan::ActivationMeasure::PlasticStrain => ("plastic_strain", "", 100.0),
+            plan::ActivationMeasure::Temperature => ("temperature", " K", 1e4),
+            plan::ActivationMeasure::Pressure => ("pressure", " Pa", 1e12),
+        };
+        for (name, value) in [("threshold", a.threshold), ("ramp", a.ramp)] {
+            if value > max {
+                return Err(invalid(
+                    &format!("contact.cohesive_zone.activation.{name}"),
+                    format!("{value} is out of range for measure = \"{measure}\": at most {max}{unit}"),
+                ));
+            }
+        }
     }
     let t_particle = initial_t("particle.initial_temperature_k", scene.particle.initial_temperature_k, &particle_mat)?;
     let t_substrate = match (substrate_scene, &substrate_mat) {

@@ -304,10 +304,10 @@ pub static PARAMS: &[Param] = &[
     },
     Param {
         path: "contact.cohesive_zone.activation.threshold",
-        unit: "1 or K",
+        unit: "1, K or Pa",
         min: 0.0,
-        max: 1e4,
-        description: "activation threshold m0 of the bonds (plastic strain, or temperature in K)",
+        max: 1e12,
+        description: "activation threshold m0 of the bonds (plastic strain 0-100, temperature 0-1e4 K, or pressure 0-1e12 Pa)",
         get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).map(|a| a.threshold),
         set: |s, v| {
             s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.threshold = v).is_some()
@@ -315,9 +315,9 @@ pub static PARAMS: &[Param] = &[
     },
     Param {
         path: "contact.cohesive_zone.activation.ramp",
-        unit: "1 or K",
+        unit: "1, K or Pa",
         min: 1e-6,
-        max: 1e4,
+        max: 1e12,
         description: "width of the activation ramp from no to full bond strength (measure's unit)",
         get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).map(|a| a.ramp),
         set: |s, v| s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.ramp = v).is_some(),

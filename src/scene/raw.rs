@@ -239,7 +239,7 @@ pub struct CohesiveZone {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Activation {
-    /// `plastic_strain` (1) or `temperature` (K, needs `[thermal]`).
+    /// `plastic_strain` (1), `temperature` (K, needs `[thermal]`) or `pressure` (Pa).
     pub measure: crate::sph::plan::ActivationMeasure,
     /// Threshold of the measure at which bonds start to gain strength.
     pub threshold: f64,

@@ -419,7 +419,12 @@ impl Simulation {
         if let (Some(bonds), Some(k)) = (self.bonds.as_mut(), self.ws.contact.as_ref()) {
             bonds.form(&self.neighbours.cross, &self.saved.x, &k.spacing_m);
             if let Some(zone) = self.plan.contact.and_then(|c| c.cohesive_zone) {
-                bonds.activate(&zone, &self.saved.x, activation_measure(&zone, &self.saved));
+                bonds.activate(
+                    &zone,
+                    &self.saved.x,
+                    &k.spacing_m,
+                    activation_measure(&zone, &self.saved, &self.particles.p),
+                );
             }
         }
         passes::evaluate(
@@ -452,9 +457,12 @@ impl Simulation {
         );
         self.particles.state = half;
         self.advance(dt, Positions::Move);
-        if let (Some(bonds), Some(zone)) = (self.bonds.as_mut(), self.plan.contact.and_then(|c| c.cohesive_zone)) {
+        if let (Some(bonds), Some(zone), Some(k)) =
+            (self.bonds.as_mut(), self.plan.contact.and_then(|c| c.cohesive_zone), self.ws.contact.as_ref())
+        {
             bonds.commit(&zone, &self.particles.state.x);
-            bonds.activate(&zone, &self.particles.state.x, activation_measure(&zone, &self.particles.state));
+            let (state, p) = (&self.particles.state, &self.particles.p);
+            bonds.activate(&zone, &state.x, &k.spacing_m, activation_measure(&zone, state, p));
         }
         self.book(dt);
         Ok(dt)
@@ -979,10 +987,12 @@ fn extrapolate(start: &mut State, half: &State) {
     }
 }
 
-/// The per-particle field a cohesive zone's activation criterion reads (`None` without one).
-fn activation_measure<'a>(zone: &CohesiveZone, state: &'a State) -> Option<&'a [f64]> {
+/// The per-particle field a cohesive zone's activation criterion reads (`None` without one):
+/// a field of `state`, or the pressure `p` of the last evaluation.
+fn activation_measure<'a>(zone: &CohesiveZone, state: &'a State, p: &'a [f64]) -> Option<&'a [f64]> {
     match zone.activation?.measure {
         ActivationMeasure::PlasticStrain => state.eps_p.as_deref(),
         ActivationMeasure::Temperature => state.temperature.as_deref(),
+        ActivationMeasure::Pressure => Some(p),
     }
 }

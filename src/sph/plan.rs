@@ -175,6 +175,12 @@ pub enum ActivationMeasure {
     /// Temperature T (K), the mean of the bond's two particles: the interface heating that comes
     /// with adiabatic shear instability (Assadi et al. 2003; Grujicic et al. 2004).
     Temperature,
+    /// Pressure p (Pa) from the equation of state, the mean of the bond's two particles at the
+    /// last evaluation of the rates: the contact pressure that presses clean metal into contact
+    /// through the broken film (the pressure reading of bonding, as opposed to the shear-strain one).
+    /// The strength follows the largest pressure the pair has seen while touching (strength never
+    /// decreases), so it reads the peak contact pressure, not its duration.
+    Pressure,
 }
 
 /// Activation criterion of the bonds: measure m of the pair, threshold m0 and ramp width Δm.
@@ -185,7 +191,7 @@ pub enum ActivationMeasure {
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Activation {
     pub measure: ActivationMeasure,
-    /// Threshold m0 (1 for plastic strain, K for temperature).
+    /// Threshold m0 (1 for plastic strain, K for temperature, Pa for pressure).
     pub threshold: f64,
     /// Ramp width Δm (same unit as the threshold, > 0).
     pub ramp: f64,

@@ -190,12 +190,12 @@ fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
     }
 }
 
-/// A gated bond: dormant, it carries nothing and its opening costs no work; raising the measure
-/// while it is open leaves it dormant; once closed, the measure midway up the ramp gives it half
-/// strength; pulled to failure from there it costs half of the law's work from its history
-/// (λ_max = 0.2: secant 0.1 + plateau 0.8) = 0.45 σ0 ℓ δc, to round-off.
+/// A gated bond: dormant, it carries nothing and its opening costs no work (nor damages it);
+/// raising the measure while its pair is apart leaves it dormant; once the pair touches again,
+/// the measure midway up the ramp gives it half strength, anchored where it touches; pulled to
+/// failure from there it costs half of the law's whole work, 0.5 σ0 ℓ δc, to round-off.
 #[test]
-fn gated_bond_gains_strength_only_while_closed_and_its_work_scales_with_it() {
+fn gated_bond_gains_strength_only_while_touching_and_its_work_scales_with_it() {
     let dp = 1e-6;
     let activation = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5 };
     let zone = CohesiveZone { activation: Some(activation), ..ZONE };
@@ -204,7 +204,7 @@ fn gated_bond_gains_strength_only_while_closed_and_its_work_scales_with_it() {
     let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
     let mut bonds = Bonds::gated(2, Some(activation));
     bonds.form(&cross, &x, &[dp; 2]);
-    bonds.activate(&zone, &x, Some(&[0.0, 0.0]));
+    bonds.activate(&zone, &x, &[dp; 2], Some(&[0.0, 0.0]));
     assert_eq!((bonds.counts.formed, bonds.counts.active), (1, 0), "formed dormant");
     assert!(!bonds.is_bonded(0));
     let (m, rho) = ([rho * dp * dp; 2], [rho; 2]);
@@ -219,22 +219,88 @@ fn gated_bond_gains_strength_only_while_closed_and_its_work_scales_with_it() {
         *work -= bonds.accumulate(&zone, &f, Some(&Secant { dt, x_start: &x_start }), &mut dv, &[false; 2]) * dt;
         *x = x.iter().zip(&v).map(|(x, v)| x + v * dt).collect();
         bonds.commit(&zone, x);
-        bonds.activate(&zone, x, Some(&[measure, measure]));
+        bonds.activate(&zone, x, &[dp; 2], Some(&[measure, measure]));
     };
     step(&mut x, &mut bonds, &mut work, 2e-9, 0.0);
     step(&mut x, &mut bonds, &mut work, 0.0, 5.0);
     assert_eq!(work, 0.0, "a dormant bond costs nothing to open");
-    assert_eq!(bonds.bonds[0].strength, 0.0, "an open bond does not activate");
+    assert_eq!(bonds.bonds[0].strength, 0.0, "a bond whose pair is apart does not activate");
     step(&mut x, &mut bonds, &mut work, -2e-9, 1.25);
-    assert!((bonds.bonds[0].strength - 0.5).abs() < 1e-12, "closed at mid-ramp: {}", bonds.bonds[0].strength);
+    assert!((bonds.bonds[0].strength - 0.5).abs() < 1e-12, "touching at mid-ramp: {}", bonds.bonds[0].strength);
     assert_eq!(bonds.counts.active, 1);
     assert!(bonds.is_bonded(0) && bonds.is_bonded(1));
     for ds in [1e-9, 3e-9, 0.5e-9, 4e-9, 2e-8] {
         step(&mut x, &mut bonds, &mut work, ds, 1.25);
     }
-    let expected = 0.5 * 0.9 * ZONE.sigma0_pa * dp * ZONE.delta_c_m;
+    let expected = 0.5 * ZONE.sigma0_pa * dp * ZONE.delta_c_m;
     assert!((work - expected).abs() < 1e-9 * expected, "work {work:e} J/m against {expected:e}");
     assert_eq!((bonds.counts.broken, bonds.counts.active), (1, 0));
+}
+
+/// A dormant bond whose pair slides along the interface while touching (the jetting rim, where
+/// the plastic strain that gates it is made) is neither damaged nor broken by the slip: when its
+/// measure passes the ramp it welds at full strength where the pair is, and pulling it apart along
+/// the pair axis from there costs the law's whole work σ0 ℓ δc. (Before session 9 a dormant bond
+/// kept its formation geometry: this slip of 3 δc broke it dormant and it cost nothing.)
+#[test]
+fn a_dormant_bond_that_slides_while_touching_welds_where_it_is_when_activated() {
+    let dp = 1e-6;
+    let activation = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5 };
+    let zone = CohesiveZone { activation: Some(activation), ..ZONE };
+    let rho = 2700.0;
+    let at = |theta: f64, r: f64| vec![Vec2::new(r * theta.sin(), r * theta.cos()), Vec2::new(0.0, 0.0)];
+    let mut x = at(0.0, dp);
+    let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
+    let mut bonds = Bonds::gated(2, Some(activation));
+    bonds.form(&cross, &x, &[dp; 2]);
+    let (m, rho) = ([rho * dp * dp; 2], [rho; 2]);
+    let dt = 1e-10;
+    let mut work = 0.0;
+    let mut step = |x: &mut Vec<Vec2>, to: Vec<Vec2>, bonds: &mut Bonds, measure: f64| {
+        let v: Vec<Vec2> = to.iter().zip(x.iter()).map(|(b, a)| (b - a) / dt).collect();
+        let mut dv = vec![Vec2::zeros(); 2];
+        let x_start = x.clone();
+        let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
+        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre };
+        work -= bonds.accumulate(&zone, &f, Some(&Secant { dt, x_start: &x_start }), &mut dv, &[false; 2]) * dt;
+        *x = to;
+        bonds.commit(&zone, x);
+        bonds.activate(&zone, x, &[dp; 2], Some(&[measure, measure]));
+    };
+    // Slide by 3 δc along the arc of touching positions, the measure below the threshold.
+    let slid = 3.0 * ZONE.delta_c_m / dp;
+    for k in 1..=6 {
+        step(&mut x, at(slid * k as f64 / 6.0, dp), &mut bonds, 0.5);
+    }
+    assert_eq!((bonds.counts.broken, bonds.counts.active, bonds.bonds[0].strength), (0, 0, 0.0), "dormant, intact");
+    step(&mut x, at(slid, dp), &mut bonds, 2.0);
+    assert_eq!((bonds.counts.active, bonds.bonds[0].strength), (1, 1.0), "welded at full strength");
+    for r in [1.2, 3.0, 7.0, 12.0, 30.0] {
+        step(&mut x, at(slid, dp + r * ZONE.delta_c_m), &mut bonds, 2.0);
+    }
+    assert_eq!((bonds.counts.broken, bonds.counts.active), (1, 0));
+    let expected = ZONE.sigma0_pa * dp * ZONE.delta_c_m;
+    assert!((work - expected).abs() < 1e-9 * expected, "work {work:e} J/m against {expected:e}");
+}
+
+/// An activation threshold out of its measure's range is refused, naming the field and the range
+/// (the parameter table allows 1e12 for every measure, for pressures in Pa).
+#[test]
+fn an_activation_threshold_out_of_its_measures_range_is_refused() {
+    let load = |measure: &str, threshold: &str| {
+        coldspray::scene::Study::load(
+            &common::root("studies/al-steel-window-gated.toml"),
+            &[
+                format!("contact.cohesive_zone.activation.measure=\"{measure}\""),
+                format!("contact.cohesive_zone.activation.threshold={threshold}"),
+            ],
+            &coldspray::scene::materials::default_data_dir(),
+        )
+        .map(|_| ())
+    };
+    let err = load("plastic_strain", "2e9").unwrap_err().to_string();
+    assert!(err.contains("contact.cohesive_zone.activation.threshold") && err.contains("at most 100"), "{err}");
+    load("pressure", "2e9").expect("a pressure threshold of 2 GPa is in range");
 }
 
 /// A scene that gates bonds on temperature without tracking it is refused, naming the field.

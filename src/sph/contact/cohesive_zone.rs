@@ -345,7 +345,9 @@ impl Bonds {
     /// Commit the new state of a step: update each active bond's closest approach and damage
     /// history, and break every bond whose history reached δc.
     pub fn commit(&mut self, zone: &CohesiveZone, x: &[Vec2]) {
-        for b in self.bonds.iter_mut().filter(|b| !b.broken) {
+        // A dormant bond carries nothing and stores nothing, so no opening can damage it: it is
+        // re-anchored where its pair touches when it activates (see `activate`).
+        for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength > 0.0) {
             let (i, j) = (b.i as usize, b.j as usize);
             let d = x[i] - x[j];
             b.closest_m = b.closest_m.min(d.dot(&b.normal));
@@ -363,21 +365,38 @@ impl Bonds {
         }
     }
 
-    /// Raise the strength of every closed, unbroken bond to the activation ramp of its pair's
-    /// measure now (see [`Activation`]); `measure` is the per-particle field the criterion reads
-    /// (plastic strain or temperature; `None` when the plan does not track it, which the scene
-    /// check rules out). No-op without an activation criterion.
+    /// Raise the strength of every unbroken bond that is not yet a finished weld (strength < 1)
+    /// to the activation ramp of its pair's measure now (see [`Activation`]), where the bond may
+    /// change: its pair touches (lattice spacing, `spacing_m` per particle, as at formation), or
+    /// it is closed. `measure` is the per-particle field the criterion reads (plastic strain,
+    /// temperature or pressure; `None` when the plan does not track it, which the scene check
+    /// rules out). No-op without an activation criterion.
     ///
-    /// Energy: strength changes only while the bond's effective opening is zero, where the law
-    /// stores nothing (the secant passes through the origin), so a stronger bond starts its next
-    /// opening from a state of zero stored energy and the work of the law stays a function of
-    /// the opening path alone. Strength never decreases: activation is a history (a weld, once
-    /// made, does not unmake itself in compression).
-    pub fn activate(&mut self, zone: &CohesiveZone, x: &[Vec2], measure: Option<&[f64]>) {
+    /// A touching pair's bond is re-anchored first: its normal, closest approach and history are
+    /// those of the pair now, so its opening is zero and a weld made now is measured from where
+    /// it is made. Without this (before session 9) a dormant bond kept its formation geometry,
+    /// so a pair that slid along the interface before its measure passed the threshold (the
+    /// jetting rim, where plastic strain is made by sliding) had opened by its slip and could
+    /// never activate, and broke dormant: the bonded interface at the decision was 1–8 pairs.
+    ///
+    /// Energy: strength changes only at zero effective opening, where the law stores nothing (the
+    /// secant passes through the origin), so a stronger bond starts its next opening from a state
+    /// of zero stored energy and the work of the law stays a function of the opening path from
+    /// the anchor. Re-anchoring a partly active bond drops the energy its secant still held back
+    /// (recoverable on closing): the work done against it stays booked as adhesion work, so the
+    /// budget closes, and it is not given back. Strength never decreases: activation is a history
+    /// (a weld, once made, does not unmake itself in compression).
+    pub fn activate(&mut self, zone: &CohesiveZone, x: &[Vec2], spacing_m: &[f64], measure: Option<&[f64]>) {
         let (Some(a), Some(m)) = (self.activation, measure) else { return };
         for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength < 1.0) {
             let (i, j) = (b.i as usize, b.j as usize);
-            if effective(b, zone, x[i] - x[j]).0 > 0.0 {
+            let d = x[i] - x[j];
+            let r = d.norm();
+            if r > 0.0 && super::touching(r, spacing_m[i], spacing_m[j]) {
+                b.normal = d / r;
+                b.closest_m = r;
+                b.lambda_max = 0.0;
+            } else if b.strength == 0.0 || effective(b, zone, d).0 > 0.0 {
                 continue;
             }
             let s = a.strength(0.5 * (m[i] + m[j]));
