@@ -2,7 +2,7 @@
 //! after first contact (free flight coasted exactly) so that the contact passes are live. The
 //! throughput is particles per step (criterion reports particle-steps/s); the pair visits
 //! per step are printed alongside. The Taylor-bar scene is left out: it is the peer comparison's
-//! (benches/pysph_taylor_bar.sh), not a study of this toolkit.
+//! (benches/peers_taylor_bar.sh), not a study of this toolkit.
 
 use coldspray::scene::{self, materials};
 use coldspray::study::impact;

@@ -24,6 +24,12 @@
 //! change √(r0² + s²) − r0 of the pair distance). Bond state is keyed by stable particle ids and
 //! lives here only; a plan without `cohesive_zone` has none.
 //!
+//! Bonding by mechanism (a plan's `activation`). A bond then forms dormant: it carries and stores
+//! nothing, so its openings are not tracked and cannot break it; while its pair touches it is
+//! re-anchored to the pair's current geometry, and its strength rises along the activation ramp
+//! of the pair's measure (plastic strain, temperature or pressure), so a weld is measured from
+//! where and when it is made. See [`Bonds::activate`].
+//!
 //! The seed's kernel-scale reading (`reach = "kernel"`, an upper bound of it). The seed lets the
 //! other body's particles be SPH neighbours and activates the zone within 2h. Read that way, a
 //! particle that touches bonds to every particle of the other body within the kernel support 2h,
@@ -61,7 +67,7 @@ pub struct Bond {
     /// Largest normalised effective opening λ reached so far (damage history, 0..1).
     pub lambda_max: f64,
     /// Fraction of σ0 this bond carries (1 without an activation criterion; see
-    /// [`Bonds::activate`]): 0 while dormant, growing monotonically while the bond is closed.
+    /// [`Bonds::activate`]): 0 while dormant, growing monotonically while its pair touches.
     pub strength: f64,
     pub broken: bool,
 }
