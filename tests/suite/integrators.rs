@@ -6,7 +6,7 @@ use super::common;
 use coldspray::scene::geometry;
 use coldspray::sph::plan::{BodyPlan, Geometry, Integrator};
 use coldspray::sph::tensor::Vec2;
-use coldspray::sph::{Simulation, SimulationError, diagnostics};
+use coldspray::sph::{Simulation, SimulationError};
 use coldspray::study::observables;
 
 const CASE_A: &str = "studies/cu-steel-700.toml";
