@@ -190,6 +190,49 @@ fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
     }
 }
 
+/// Two particles of different bodies with a gated bond (threshold 1, ramp 0.5), moved by hand one
+/// step at a time through the corrector stage's secant; the bond work is summed.
+struct GatedPair {
+    dp: f64,
+    zone: CohesiveZone,
+    bonds: Bonds,
+    x: Vec<Vec2>,
+    work: f64,
+}
+
+impl GatedPair {
+    const DT: f64 = 1e-10;
+
+    fn new(x: Vec<Vec2>, dp: f64) -> Self {
+        let activation = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5 };
+        let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
+        let mut bonds = Bonds::gated(2, Some(activation));
+        bonds.form(&cross, &x, &[dp; 2]);
+        GatedPair { dp, zone: CohesiveZone { activation: Some(activation), ..ZONE }, bonds, x, work: 0.0 }
+    }
+
+    /// One step to positions `to` with the pair's measure `measure` at its end.
+    fn step_to(&mut self, to: Vec<Vec2>, measure: f64) {
+        let (dp, dt) = (self.dp, Self::DT);
+        let (m, rho) = ([2700.0 * dp * dp; 2], [2700.0; 2]);
+        let v: Vec<Vec2> = to.iter().zip(&self.x).map(|(b, a)| (b - a) / dt).collect();
+        let mut dv = vec![Vec2::zeros(); 2];
+        let x_mid: Vec<Vec2> = self.x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
+        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre };
+        let secant = Secant { dt, x_start: &self.x };
+        self.work -= self.bonds.accumulate(&self.zone, &f, Some(&secant), &mut dv, &[false; 2]) * dt;
+        self.x = to;
+        self.bonds.commit(&self.zone, &self.x);
+        self.bonds.activate(&self.zone, &self.x, &[dp; 2], Some(&[measure, measure]));
+    }
+
+    /// One step moving the first particle by `dy` along y.
+    fn lift(&mut self, dy: f64, measure: f64) {
+        let to = vec![self.x[0] + Vec2::new(0.0, dy), self.x[1]];
+        self.step_to(to, measure);
+    }
+}
+
 /// A gated bond: dormant, it carries nothing and its opening costs no work (nor damages it);
 /// raising the measure while its pair is apart leaves it dormant; once the pair touches again,
 /// the measure midway up the ramp gives it half strength, anchored where it touches; pulled to
@@ -197,44 +240,25 @@ fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
 #[test]
 fn gated_bond_gains_strength_only_while_touching_and_its_work_scales_with_it() {
     let dp = 1e-6;
-    let activation = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5 };
-    let zone = CohesiveZone { activation: Some(activation), ..ZONE };
-    let rho = 2700.0;
-    let mut x = vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)];
-    let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
-    let mut bonds = Bonds::gated(2, Some(activation));
-    bonds.form(&cross, &x, &[dp; 2]);
-    bonds.activate(&zone, &x, &[dp; 2], Some(&[0.0, 0.0]));
-    assert_eq!((bonds.counts.formed, bonds.counts.active), (1, 0), "formed dormant");
-    assert!(!bonds.is_bonded(0));
-    let (m, rho) = ([rho * dp * dp; 2], [rho; 2]);
-    let dt = 1e-10;
-    let mut work = 0.0;
-    let step = |x: &mut Vec<Vec2>, bonds: &mut Bonds, work: &mut f64, ds: f64, measure: f64| {
-        let v = [Vec2::new(0.0, ds / dt), Vec2::zeros()];
-        let mut dv = vec![Vec2::zeros(); 2];
-        let x_start = x.clone();
-        let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
-        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre };
-        *work -= bonds.accumulate(&zone, &f, Some(&Secant { dt, x_start: &x_start }), &mut dv, &[false; 2]) * dt;
-        *x = x.iter().zip(&v).map(|(x, v)| x + v * dt).collect();
-        bonds.commit(&zone, x);
-        bonds.activate(&zone, x, &[dp; 2], Some(&[measure, measure]));
-    };
-    step(&mut x, &mut bonds, &mut work, 2e-9, 0.0);
-    step(&mut x, &mut bonds, &mut work, 0.0, 5.0);
-    assert_eq!(work, 0.0, "a dormant bond costs nothing to open");
-    assert_eq!(bonds.bonds[0].strength, 0.0, "a bond whose pair is apart does not activate");
-    step(&mut x, &mut bonds, &mut work, -2e-9, 1.25);
-    assert!((bonds.bonds[0].strength - 0.5).abs() < 1e-12, "touching at mid-ramp: {}", bonds.bonds[0].strength);
-    assert_eq!(bonds.counts.active, 1);
-    assert!(bonds.is_bonded(0) && bonds.is_bonded(1));
-    for ds in [1e-9, 3e-9, 0.5e-9, 4e-9, 2e-8] {
-        step(&mut x, &mut bonds, &mut work, ds, 1.25);
+    let mut pair = GatedPair::new(vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)], dp);
+    pair.lift(0.0, 0.0);
+    assert_eq!((pair.bonds.counts.formed, pair.bonds.counts.active), (1, 0), "formed dormant");
+    assert!(!pair.bonds.is_bonded(0));
+    pair.lift(2e-9, 0.0);
+    pair.lift(0.0, 5.0);
+    assert_eq!(pair.work, 0.0, "a dormant bond costs nothing to open");
+    assert_eq!(pair.bonds.bonds[0].strength, 0.0, "a bond whose pair is apart does not activate");
+    pair.lift(-2e-9, 1.25);
+    let strength = pair.bonds.bonds[0].strength;
+    assert!((strength - 0.5).abs() < 1e-12, "touching at mid-ramp: {strength}");
+    assert_eq!(pair.bonds.counts.active, 1);
+    assert!(pair.bonds.is_bonded(0) && pair.bonds.is_bonded(1));
+    for dy in [1e-9, 3e-9, 0.5e-9, 4e-9, 2e-8] {
+        pair.lift(dy, 1.25);
     }
     let expected = 0.5 * ZONE.sigma0_pa * dp * ZONE.delta_c_m;
-    assert!((work - expected).abs() < 1e-9 * expected, "work {work:e} J/m against {expected:e}");
-    assert_eq!((bonds.counts.broken, bonds.counts.active), (1, 0));
+    assert!((pair.work - expected).abs() < 1e-9 * expected, "work {:e} J/m against {expected:e}", pair.work);
+    assert_eq!((pair.bonds.counts.broken, pair.bonds.counts.active), (1, 0));
 }
 
 /// A dormant bond whose pair slides along the interface while touching (the jetting rim, where
@@ -245,42 +269,23 @@ fn gated_bond_gains_strength_only_while_touching_and_its_work_scales_with_it() {
 #[test]
 fn a_dormant_bond_that_slides_while_touching_welds_where_it_is_when_activated() {
     let dp = 1e-6;
-    let activation = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5 };
-    let zone = CohesiveZone { activation: Some(activation), ..ZONE };
-    let rho = 2700.0;
     let at = |theta: f64, r: f64| vec![Vec2::new(r * theta.sin(), r * theta.cos()), Vec2::new(0.0, 0.0)];
-    let mut x = at(0.0, dp);
-    let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
-    let mut bonds = Bonds::gated(2, Some(activation));
-    bonds.form(&cross, &x, &[dp; 2]);
-    let (m, rho) = ([rho * dp * dp; 2], [rho; 2]);
-    let dt = 1e-10;
-    let mut work = 0.0;
-    let mut step = |x: &mut Vec<Vec2>, to: Vec<Vec2>, bonds: &mut Bonds, measure: f64| {
-        let v: Vec<Vec2> = to.iter().zip(x.iter()).map(|(b, a)| (b - a) / dt).collect();
-        let mut dv = vec![Vec2::zeros(); 2];
-        let x_start = x.clone();
-        let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
-        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre };
-        work -= bonds.accumulate(&zone, &f, Some(&Secant { dt, x_start: &x_start }), &mut dv, &[false; 2]) * dt;
-        *x = to;
-        bonds.commit(&zone, x);
-        bonds.activate(&zone, x, &[dp; 2], Some(&[measure, measure]));
-    };
+    let mut pair = GatedPair::new(at(0.0, dp), dp);
     // Slide by 3 δc along the arc of touching positions, the measure below the threshold.
     let slid = 3.0 * ZONE.delta_c_m / dp;
     for k in 1..=6 {
-        step(&mut x, at(slid * k as f64 / 6.0, dp), &mut bonds, 0.5);
+        pair.step_to(at(slid * k as f64 / 6.0, dp), 0.5);
     }
-    assert_eq!((bonds.counts.broken, bonds.counts.active, bonds.bonds[0].strength), (0, 0, 0.0), "dormant, intact");
-    step(&mut x, at(slid, dp), &mut bonds, 2.0);
-    assert_eq!((bonds.counts.active, bonds.bonds[0].strength), (1, 1.0), "welded at full strength");
+    let b = &pair.bonds;
+    assert_eq!((b.counts.broken, b.counts.active, b.bonds[0].strength), (0, 0, 0.0), "dormant, intact");
+    pair.step_to(at(slid, dp), 2.0);
+    assert_eq!((pair.bonds.counts.active, pair.bonds.bonds[0].strength), (1, 1.0), "welded at full strength");
     for r in [1.2, 3.0, 7.0, 12.0, 30.0] {
-        step(&mut x, at(slid, dp + r * ZONE.delta_c_m), &mut bonds, 2.0);
+        pair.step_to(at(slid, dp + r * ZONE.delta_c_m), 2.0);
     }
-    assert_eq!((bonds.counts.broken, bonds.counts.active), (1, 0));
+    assert_eq!((pair.bonds.counts.broken, pair.bonds.counts.active), (1, 0));
     let expected = ZONE.sigma0_pa * dp * ZONE.delta_c_m;
-    assert!((work - expected).abs() < 1e-9 * expected, "work {work:e} J/m against {expected:e}");
+    assert!((pair.work - expected).abs() < 1e-9 * expected, "work {:e} J/m against {expected:e}", pair.work);
 }
 
 /// An activation threshold out of its measure's range is refused, naming the field and the range
