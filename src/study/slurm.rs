@@ -369,8 +369,27 @@ pub fn run_task(path: &Path, threads: usize) -> Result<TaskEnd, String> {
     Ok(TaskEnd::Done)
 }
 
-/// Ask Slurm to requeue the job this process runs in (`false` outside Slurm or when refused).
+/// Ask Slurm to requeue the job this process runs in (`false` outside Slurm or when refused,
+/// with scontrol's answer in the task's log).
+///
+/// `scontrol` runs inside the job, so the requeue it asks for can stop it (with the rest of the
+/// job's processes) before it exits: killed by a signal, it did what it was asked (seen in CI
+/// under load: the job was requeued and continued, but the log said it was not).
 fn requeue_self() -> bool {
     let Ok(job) = std::env::var("SLURM_JOB_ID") else { return false };
-    command("scontrol", &["requeue", &job]).is_ok()
+    match Command::new("scontrol").args(["requeue", &job]).output() {
+        Ok(out) if out.status.success() || out.status.code().is_none() => true,
+        Ok(out) => {
+            eprintln!(
+                "`scontrol requeue {job}` failed ({}): {}",
+                out.status,
+                String::from_utf8_lossy(&out.stderr).trim()
+            );
+            false
+        }
+        Err(e) => {
+            eprintln!("cannot run `scontrol requeue {job}`: {e}");
+            false
+        }
+    }
 }
