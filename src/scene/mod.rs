@@ -185,7 +185,18 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             plan::ActivationMeasure::PlasticStrain => ("plastic_strain", "", 100.0),
             plan::ActivationMeasure::Temperature => ("temperature", " K", 1e4),
             plan::ActivationMeasure::Pressure => ("pressure", " Pa", 1e12),
+            plan::ActivationMeasure::PressureImpulse => ("pressure_impulse", " Pa·s", 1e6),
         };
+        let floor_field = "contact.cohesive_zone.activation.pressure_floor_pa";
+        match (a.measure, a.pressure_floor_pa) {
+            (plan::ActivationMeasure::PressureImpulse, Some(f)) if !(0.0..=1e12).contains(&f) => {
+                return Err(invalid(floor_field, format!("{f} Pa is out of range: 0 to 1e12 Pa")));
+            }
+            (plan::ActivationMeasure::PressureImpulse, _) | (_, None) => {}
+            (_, Some(_)) => {
+                return Err(invalid(floor_field, format!("only measure = \"pressure_impulse\" has a floor, not \"{measure}\"")));
+            }
+        }
         for (name, value) in [("threshold", a.threshold), ("ramp", a.ramp)] {
             if value > max {
                 return Err(invalid(
@@ -355,6 +366,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                     measure: a.measure,
                     threshold: a.threshold,
                     ramp: a.ramp,
+                    pressure_floor_pa: a.pressure_floor_pa,
                 }),
                 reach: c.reach,
             }),

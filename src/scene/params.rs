@@ -304,10 +304,10 @@ pub static PARAMS: &[Param] = &[
     },
     Param {
         path: "contact.cohesive_zone.activation.threshold",
-        unit: "1, K or Pa",
+        unit: "1, K, Pa or Pa s",
         min: 0.0,
         max: 1e12,
-        description: "activation threshold m0 of the bonds (plastic strain 0-100, temperature 0-1e4 K, or pressure 0-1e12 Pa)",
+        description: "activation threshold m0 of the bonds (plastic strain 0-100, temperature 0-1e4 K, pressure 0-1e12 Pa, or pressure impulse 0-1e6 Pa s)",
         get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).map(|a| a.threshold),
         set: |s, v| {
             s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.threshold = v).is_some()
@@ -315,12 +315,23 @@ pub static PARAMS: &[Param] = &[
     },
     Param {
         path: "contact.cohesive_zone.activation.ramp",
-        unit: "1, K or Pa",
+        unit: "1, K, Pa or Pa s",
         min: 1e-6,
         max: 1e12,
         description: "width of the activation ramp from no to full bond strength (measure's unit)",
         get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).map(|a| a.ramp),
         set: |s, v| s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.ramp = v).is_some(),
+    },
+    Param {
+        path: "contact.cohesive_zone.activation.pressure_floor_pa",
+        unit: "Pa",
+        min: 0.0,
+        max: 1e12,
+        description: "pressure-impulse activation only: the pressure floor above which contact pressure adds to the impulse (default 0)",
+        get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).and_then(|a| a.pressure_floor_pa),
+        set: |s, v| {
+            s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.pressure_floor_pa = Some(v)).is_some()
+        },
     },
     Param {
         path: "deposition.separation_speed_m_per_s",

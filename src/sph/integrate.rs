@@ -424,6 +424,7 @@ impl Simulation {
                     &self.saved.x,
                     &k.spacing_m,
                     activation_measure(&zone, &self.saved, &self.particles.p),
+                    0.0,
                 );
             }
         }
@@ -462,7 +463,7 @@ impl Simulation {
         {
             bonds.commit(&zone, &self.particles.state.x);
             let (state, p) = (&self.particles.state, &self.particles.p);
-            bonds.activate(&zone, &state.x, &k.spacing_m, activation_measure(&zone, state, p));
+            bonds.activate(&zone, &state.x, &k.spacing_m, activation_measure(&zone, state, p), dt);
         }
         self.book(dt);
         Ok(dt)
@@ -993,6 +994,6 @@ fn activation_measure<'a>(zone: &CohesiveZone, state: &'a State, p: &'a [f64]) -
     match zone.activation?.measure {
         ActivationMeasure::PlasticStrain => state.eps_p.as_deref(),
         ActivationMeasure::Temperature => state.temperature.as_deref(),
-        ActivationMeasure::Pressure => Some(p),
+        ActivationMeasure::Pressure | ActivationMeasure::PressureImpulse => Some(p),
     }
 }

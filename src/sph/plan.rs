@@ -181,6 +181,24 @@ pub enum ActivationMeasure {
     /// The strength follows the largest pressure the pair has seen while touching (strength never
     /// decreases), so it reads the peak contact pressure, not its duration.
     Pressure,
+    /// Pressure impulse I = ∫ max(p̄ − p_f, 0) dt (Pa·s) of the pair while it touches: p̄ the mean
+    /// EOS pressure of the bond's two particles at each step's rate evaluation, p_f the floor
+    /// [`Activation::pressure_floor_pa`] (0 by default). The "pressure above a threshold for a time"
+    /// reading of bonding: clean metal is pressed together long and hard enough. Unlike the peak
+    /// pressure, whose value at the contact edge grows as the spacing shrinks (an edge singularity
+    /// sampled ever closer), the impulse is an integral of the pressure history and stays finite
+    /// under such peaks (a peak k times higher and k times shorter gives the same impulse). The
+    /// floor keeps the slow residual contact pressure of a resting particle from adding up with
+    /// time, so that the judgement's decision cap does not decide what bonds.
+    PressureImpulse,
+}
+
+impl ActivationMeasure {
+    /// Whether the measure is accumulated over the pair's contact history (per bond) rather than
+    /// read from the particles' fields now.
+    pub fn is_cumulative(self) -> bool {
+        self == ActivationMeasure::PressureImpulse
+    }
 }
 
 /// Activation criterion of the bonds: measure m of the pair, threshold m0 and ramp width Δm.
@@ -191,10 +209,16 @@ pub enum ActivationMeasure {
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Activation {
     pub measure: ActivationMeasure,
-    /// Threshold m0 (1 for plastic strain, K for temperature, Pa for pressure).
+    /// Threshold m0 (1 for plastic strain, K for temperature, Pa for pressure, Pa·s for the
+    /// pressure impulse).
     pub threshold: f64,
     /// Ramp width Δm (same unit as the threshold, > 0).
     pub ramp: f64,
+    /// Pressure floor p_f of the pressure-impulse measure (Pa): only the pressure above it adds
+    /// to the impulse. `None` (read as 0 Pa) for that measure by default; the other measures have
+    /// none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pressure_floor_pa: Option<f64>,
 }
 
 impl Activation {

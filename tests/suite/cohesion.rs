@@ -169,7 +169,7 @@ fn without_cohesive_zone_there_is_no_bond_state() {
 /// and C¹ at both ends (one-sided slopes below 1e-6 of the mean slope 1/Δm within 1e-6 Δm).
 #[test]
 fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
-    let a = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 0.4, ramp: 0.2 };
+    let a = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 0.4, ramp: 0.2, pressure_floor_pa: None };
     assert_eq!(a.strength(0.0), 0.0);
     assert_eq!(a.strength(0.4), 0.0);
     assert!((a.strength(0.5) - 0.5).abs() < 1e-12);
@@ -204,7 +204,12 @@ impl GatedPair {
     const DT: f64 = 1e-10;
 
     fn new(x: Vec<Vec2>, dp: f64) -> Self {
-        let activation = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5 };
+        let activation =
+            Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5, pressure_floor_pa: None };
+        Self::with(x, dp, activation)
+    }
+
+    fn with(x: Vec<Vec2>, dp: f64, activation: Activation) -> Self {
         let cross = Neighbours::build(&x, &[0, 1], 2.6 * dp).cross;
         let mut bonds = Bonds::gated(2, Some(activation));
         bonds.form(&cross, &x, &[dp; 2]);
@@ -223,7 +228,7 @@ impl GatedPair {
         self.work -= self.bonds.accumulate(&self.zone, &f, Some(&secant), &mut dv, &[false; 2]) * dt;
         self.x = to;
         self.bonds.commit(&self.zone, &self.x);
-        self.bonds.activate(&self.zone, &self.x, &[dp; 2], Some(&[measure, measure]));
+        self.bonds.activate(&self.zone, &self.x, &[dp; 2], Some(&[measure, measure]), dt);
     }
 
     /// One step moving the first particle by `dy` along y.
@@ -286,6 +291,61 @@ fn a_dormant_bond_that_slides_while_touching_welds_where_it_is_when_activated() 
     assert_eq!((pair.bonds.counts.broken, pair.bonds.counts.active), (1, 0));
     let expected = ZONE.sigma0_pa * dp * ZONE.delta_c_m;
     assert!((pair.work - expected).abs() < 1e-9 * expected, "work {:e} J/m against {expected:e}", pair.work);
+}
+
+/// The pressure impulse adds up the pressure above the floor, step by step, only while the pair
+/// touches: 10 steps of 1e-10 s at 3 GPa above a 1 GPa floor give 2 Pa·s (half the ramp from a
+/// threshold of 1 Pa·s, so strength 0.5 to round-off), steps apart or below the floor add
+/// nothing, and 5 more pressed steps finish the weld.
+#[test]
+fn pressure_impulse_accumulates_above_its_floor_while_touching() {
+    let dp = 1e-6;
+    let activation = Activation {
+        measure: ActivationMeasure::PressureImpulse,
+        threshold: 1.0,
+        ramp: 2.0,
+        pressure_floor_pa: Some(1e9),
+    };
+    let mut pair = GatedPair::with(vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)], dp, activation);
+    pair.lift(0.0, 0.5e9);
+    assert_eq!(pair.bonds.bonds[0].impulse_pa_s, 0.0, "below the floor nothing adds up");
+    pair.lift(2e-9, 0.0);
+    for _ in 0..5 {
+        pair.lift(0.0, 9e9);
+    }
+    assert_eq!(pair.bonds.bonds[0].impulse_pa_s, 0.0, "apart, nothing adds up");
+    assert_eq!(pair.bonds.bonds[0].strength, 0.0);
+    pair.lift(-2e-9, 3e9);
+    for _ in 0..9 {
+        pair.lift(0.0, 3e9);
+    }
+    let b = pair.bonds.bonds[0];
+    assert!((b.impulse_pa_s - 2.0).abs() < 1e-12, "impulse {} Pa·s", b.impulse_pa_s);
+    assert!((b.strength - 0.5).abs() < 1e-9, "strength {}", b.strength);
+    for _ in 0..5 {
+        pair.lift(0.0, 3e9);
+    }
+    assert_eq!(pair.bonds.bonds[0].strength, 1.0, "welded");
+}
+
+/// A pressure floor on any measure but the pressure impulse is refused, naming the field.
+#[test]
+fn a_pressure_floor_belongs_to_the_pressure_impulse_only() {
+    let load = |measure: &str| {
+        coldspray::scene::Study::load(
+            &common::root("studies/al-steel-window-gated.toml"),
+            &[
+                format!("contact.cohesive_zone.activation.measure=\"{measure}\""),
+                "contact.cohesive_zone.activation.threshold=10".into(),
+                "contact.cohesive_zone.activation.pressure_floor_pa=1e9".into(),
+            ],
+            &coldspray::scene::materials::default_data_dir(),
+        )
+        .map(|_| ())
+    };
+    let err = load("plastic_strain").unwrap_err().to_string();
+    assert!(err.contains("contact.cohesive_zone.activation.pressure_floor_pa"), "{err}");
+    load("pressure_impulse").expect("the impulse measure takes a floor");
 }
 
 /// An activation threshold out of its measure's range is refused, naming the field and the range

@@ -27,8 +27,9 @@
 //! Bonding by mechanism (a plan's `activation`). A bond then forms dormant: it carries and stores
 //! nothing, so its openings are not tracked and cannot break it; while its pair touches it is
 //! re-anchored to the pair's current geometry, and its strength rises along the activation ramp
-//! of the pair's measure (plastic strain, temperature or pressure), so a weld is measured from
-//! where and when it is made. See [`Bonds::activate`].
+//! of the pair's measure (plastic strain, temperature, pressure, or the pressure impulse the bond
+//! has taken while touching), so a weld is measured from where and when it is made. See
+//! [`Bonds::activate`].
 //!
 //! The seed's kernel-scale reading (`reach = "kernel"`, an upper bound of it). The seed lets the
 //! other body's particles be SPH neighbours and activates the zone within 2h. Read that way, a
@@ -70,6 +71,10 @@ pub struct Bond {
     /// [`Bonds::activate`]): 0 while dormant, growing monotonically while its pair touches.
     pub strength: f64,
     pub broken: bool,
+    /// Pressure impulse the pair has taken while touching (Pa·s; the `pressure_impulse`
+    /// activation measure, 0 under the others).
+    #[serde(default)]
+    pub impulse_pa_s: f64,
 }
 
 impl Bond {
@@ -255,6 +260,7 @@ impl Bonds {
             lambda_max: 0.0,
             strength,
             broken: false,
+            impulse_pa_s: 0.0,
         });
         self.counts.formed += 1;
         if strength > 0.0 {
@@ -376,7 +382,10 @@ impl Bonds {
     /// change: its pair touches (lattice spacing, `spacing_m` per particle, as at formation), or
     /// it is closed. `measure` is the per-particle field the criterion reads (plastic strain,
     /// temperature or pressure; `None` when the plan does not track it, which the scene check
-    /// rules out). No-op without an activation criterion.
+    /// rules out). No-op without an activation criterion. A cumulative measure (the pressure
+    /// impulse) adds `max(m̄ − p_f, 0) dt_s` to the bond's own impulse while its pair touches and
+    /// reads that: `dt_s` is the time the measure held over (the step just made; 0 where no time
+    /// has passed, as for bonds just formed at the start of a step).
     ///
     /// A touching pair's bond is re-anchored first: its normal, closest approach and history are
     /// those of the pair now, so its opening is zero and a weld made now is measured from where
@@ -392,20 +401,32 @@ impl Bonds {
     /// (recoverable on closing): the work done against it stays booked as adhesion work, so the
     /// budget closes, and it is not given back. Strength never decreases: activation is a history
     /// (a weld, once made, does not unmake itself in compression).
-    pub fn activate(&mut self, zone: &CohesiveZone, x: &[Vec2], spacing_m: &[f64], measure: Option<&[f64]>) {
+    pub fn activate(
+        &mut self,
+        zone: &CohesiveZone,
+        x: &[Vec2],
+        spacing_m: &[f64],
+        measure: Option<&[f64]>,
+        dt_s: f64,
+    ) {
         let (Some(a), Some(m)) = (self.activation, measure) else { return };
+        let (cumulative, floor) = (a.measure.is_cumulative(), a.pressure_floor_pa.unwrap_or(0.0));
         for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength < 1.0) {
             let (i, j) = (b.i as usize, b.j as usize);
             let d = x[i] - x[j];
             let r = d.norm();
+            let pair = 0.5 * (m[i] + m[j]);
             if r > 0.0 && super::touching(r, spacing_m[i], spacing_m[j]) {
                 b.normal = d / r;
                 b.closest_m = r;
                 b.lambda_max = 0.0;
+                if cumulative {
+                    b.impulse_pa_s += (pair - floor).max(0.0) * dt_s;
+                }
             } else if b.strength == 0.0 || effective(b, zone, d).0 > 0.0 {
                 continue;
             }
-            let s = a.strength(0.5 * (m[i] + m[j]));
+            let s = a.strength(if cumulative { b.impulse_pa_s } else { pair });
             if s > b.strength {
                 if b.strength == 0.0 {
                     self.count[i] += 1;
