@@ -10,6 +10,7 @@ pub mod contact;
 pub mod diagnostics;
 pub mod integrate;
 pub mod kernel;
+pub mod lanes;
 pub mod material;
 pub mod neighbours;
 pub mod passes;

@@ -31,12 +31,47 @@ use rayon::prelude::*;
 /// Pairs closer than this fraction κ of their current spacing count as clumped.
 pub const CLUMPED: f64 = 0.75;
 
-/// A tensile-instability correction for one body's same-body pairs.
+/// A tensile-instability correction for one body's same-body pairs, split into the per-particle
+/// side of the pair term and the pair formula, so that the momentum loop can gather the sides of
+/// a block of pairs and evaluate the formula on all of them at once (see `momentum`).
 pub trait TensileCorrection: Sync {
-    /// The artificial-stress term (R_i + R_j) F_ij for kernel value `w_ij` (the units of σ/ρ²).
-    fn term(&self, i: usize, j: usize, w_ij: f64) -> Sym2;
+    /// Particle j's side of the term: R_j (the units of σ/ρ²) and W(κ d_j) (1/m²).
+    fn side(&self, j: usize) -> (Sym2, f64);
+    /// [`TensileCorrection::side`] without the bounds check.
+    ///
+    /// # Safety
+    /// `j` must be below the particle count of the fields the correction was made from.
+    unsafe fn side_unchecked(&self, j: usize) -> (Sym2, f64);
+    /// Whether the correction has a side for each of `n` particles.
+    fn covers(&self, n: usize) -> bool;
+    /// The term (R_i + R_j) F_ij from the two sides and the pair's kernel value `w_ij`.
+    #[inline(always)]
+    fn pair(&self, i: (Sym2, f64), j: (Sym2, f64), w_ij: f64) -> Sym2 {
+        let ratio = self.ratio(i.1, j.1, w_ij);
+        self.finish(i.0, j.0, ratio, powi(ratio, self.exponent()))
+    }
+    /// The exponent n of F_ij (0 when there is no correction).
+    fn exponent(&self) -> i32;
+    /// The kernel ratio W(r_ij)/W̄_ij of the pair from the two sides' W(κ d) and `w_ij`.
+    #[inline(always)]
+    fn ratio(&self, w_i: f64, w_j: f64, w_ij: f64) -> f64 {
+        2.0 * w_ij / (w_i + w_j)
+    }
+    /// The term from R_i, R_j, the ratio and its n-th power, without branches: the pieces of
+    /// [`TensileCorrection::pair`] for the lanes of the momentum loop, which raise a block of
+    /// ratios to the power at once (`pair` is these pieces).
+    fn finish(&self, r_i: Sym2, r_j: Sym2, ratio: f64, ratio_n: f64) -> Sym2;
+    /// The term of the pair (i, j) for kernel value `w_ij`.
+    #[inline(always)]
+    fn term(&self, i: usize, j: usize, w_ij: f64) -> Sym2 {
+        self.pair(self.side(i), self.side(j), w_ij)
+    }
     /// The same with j taken at its mirror image across the axis (R_j mirrored).
-    fn term_mirrored(&self, i: usize, j: usize, w_ij: f64) -> Sym2;
+    #[inline(always)]
+    fn term_mirrored(&self, i: usize, j: usize, w_ij: f64) -> Sym2 {
+        let (r_j, w_j) = self.side(j);
+        self.pair(self.side(i), (crate::sph::tensor::mirror_sym(r_j), w_j), w_ij)
+    }
 }
 
 /// No correction: the zero-sized instantiation.
@@ -44,11 +79,26 @@ pub struct Off;
 
 impl TensileCorrection for Off {
     #[inline(always)]
-    fn term(&self, _: usize, _: usize, _: f64) -> Sym2 {
+    fn side(&self, _: usize) -> (Sym2, f64) {
+        (Sym2::ZERO, 1.0)
+    }
+    #[inline(always)]
+    unsafe fn side_unchecked(&self, _: usize) -> (Sym2, f64) {
+        (Sym2::ZERO, 1.0)
+    }
+    fn covers(&self, _: usize) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn pair(&self, _: (Sym2, f64), _: (Sym2, f64), _: f64) -> Sym2 {
         Sym2::ZERO
     }
     #[inline(always)]
-    fn term_mirrored(&self, _: usize, _: usize, _: f64) -> Sym2 {
+    fn exponent(&self) -> i32 {
+        0
+    }
+    #[inline(always)]
+    fn finish(&self, _: Sym2, _: Sym2, _: f64, _: f64) -> Sym2 {
         Sym2::ZERO
     }
 }
@@ -62,21 +112,46 @@ pub struct Monaghan<'a> {
 
 impl TensileCorrection for Monaghan<'_> {
     #[inline(always)]
-    fn term(&self, i: usize, j: usize, w_ij: f64) -> Sym2 {
-        let ratio = 2.0 * w_ij / (self.w_spacing[i] + self.w_spacing[j]);
-        if ratio <= 1.0 || (self.r[i] == Sym2::ZERO && self.r[j] == Sym2::ZERO) {
-            return Sym2::ZERO;
-        }
-        (self.r[i] + self.r[j]) * (ratio.powi(self.exponent) - 1.0)
+    fn side(&self, j: usize) -> (Sym2, f64) {
+        (self.r[j], self.w_spacing[j])
     }
     #[inline(always)]
-    fn term_mirrored(&self, i: usize, j: usize, w_ij: f64) -> Sym2 {
-        let ratio = 2.0 * w_ij / (self.w_spacing[i] + self.w_spacing[j]);
-        if ratio <= 1.0 || (self.r[i] == Sym2::ZERO && self.r[j] == Sym2::ZERO) {
-            return Sym2::ZERO;
-        }
-        (self.r[i] + crate::sph::tensor::mirror_sym(self.r[j])) * (ratio.powi(self.exponent) - 1.0)
+    unsafe fn side_unchecked(&self, j: usize) -> (Sym2, f64) {
+        // SAFETY: the caller keeps j below the particle count, the length of both arrays.
+        unsafe { (*self.r.get_unchecked(j), *self.w_spacing.get_unchecked(j)) }
     }
+    fn covers(&self, n: usize) -> bool {
+        self.r.len() == n && self.w_spacing.len() == n
+    }
+    #[inline(always)]
+    fn exponent(&self) -> i32 {
+        self.exponent
+    }
+    #[inline(always)]
+    fn finish(&self, r_i: Sym2, r_j: Sym2, ratio: f64, ratio_n: f64) -> Sym2 {
+        let term = (r_i + r_j) * (ratio_n - 1.0);
+        if ratio <= 1.0 || (r_i == Sym2::ZERO && r_j == Sym2::ZERO) { Sym2::ZERO } else { term }
+    }
+}
+
+/// x^n by binary powering, the algorithm of the compiler's `f64::powi` runtime routine
+/// (`__powidf2`: square-and-multiply over the bits of |n|, the reciprocal for n < 0), written out
+/// so that a loop over a block of pairs can vectorise (a call cannot). Same operations in the
+/// same order, so the same result.
+#[inline(always)]
+pub fn powi(x: f64, n: i32) -> f64 {
+    let (mut a, mut bits, mut out) = (x, n.unsigned_abs(), 1.0);
+    loop {
+        if bits & 1 != 0 {
+            out *= a;
+        }
+        bits >>= 1;
+        if bits == 0 {
+            break;
+        }
+        a *= a;
+    }
+    if n < 0 { 1.0 / out } else { out }
 }
 
 /// Per-particle artificial stress R_i from total stress σ = −p I + s (written into `r`) and the

@@ -14,7 +14,13 @@ use crate::sph::tensor::Vec2;
 /// A viscous pair pressure Π_ij (m²/s², i.e. Pa per (kg/m³)²·kg/m³).
 pub trait PairViscosity: Sync {
     /// Π_ij for separation `r_ij`, relative velocity `v_ij`, mean sound speed and density.
-    fn pi(&self, r_ij: &Vec2, v_ij: &Vec2, c_mean: f64, rho_mean: f64) -> f64;
+    #[inline(always)]
+    fn pi(&self, r_ij: &Vec2, v_ij: &Vec2, c_mean: f64, rho_mean: f64) -> f64 {
+        self.pi_of(v_ij.dot(r_ij), r_ij.norm_squared(), c_mean, rho_mean)
+    }
+    /// Π_ij from v_ij·r_ij (m²/s) and r_ij² (m²), without branches (the lanes of the momentum
+    /// loop evaluate it on a block of pairs at once; `pi` is this).
+    fn pi_of(&self, vr: f64, r_sq: f64, c_mean: f64, rho_mean: f64) -> f64;
 }
 
 /// No viscosity: the zero-sized instantiation.
@@ -22,7 +28,7 @@ pub struct Off;
 
 impl PairViscosity for Off {
     #[inline(always)]
-    fn pi(&self, _: &Vec2, _: &Vec2, _: f64, _: f64) -> f64 {
+    fn pi_of(&self, _: f64, _: f64, _: f64, _: f64) -> f64 {
         0.0
     }
 }
@@ -43,12 +49,9 @@ impl Monaghan {
 
 impl PairViscosity for Monaghan {
     #[inline(always)]
-    fn pi(&self, r_ij: &Vec2, v_ij: &Vec2, c_mean: f64, rho_mean: f64) -> f64 {
-        let vr = v_ij.dot(r_ij);
-        if vr >= 0.0 {
-            return 0.0;
-        }
-        let mu = self.h * vr / (r_ij.norm_squared() + self.eta2_h2);
-        (-self.alpha * c_mean * mu + self.beta * mu * mu) / rho_mean
+    fn pi_of(&self, vr: f64, r_sq: f64, c_mean: f64, rho_mean: f64) -> f64 {
+        let mu = self.h * vr / (r_sq + self.eta2_h2);
+        let pi = (-self.alpha * c_mean * mu + self.beta * mu * mu) / rho_mean;
+        if vr >= 0.0 { 0.0 } else { pi }
     }
 }

@@ -64,6 +64,8 @@ pub fn strain_rate(x: &[Vec2], v: &[Vec2], h: f64, rate: &mut [f64]) {
 /// loops multiply by a constant 1 and keep their results bit for bit.
 pub trait PairWeight: Sync {
     fn weight(&self, i: usize, j: usize) -> f64;
+    /// The weight from the two radii r_i, r_j (m) directly (for loops that have them at hand).
+    fn weight_of(&self, r_i: f64, r_j: f64) -> f64;
 }
 
 /// Plane strain: every pair weighs 1.
@@ -72,6 +74,10 @@ pub struct Flat;
 impl PairWeight for Flat {
     #[inline(always)]
     fn weight(&self, _: usize, _: usize) -> f64 {
+        1.0
+    }
+    #[inline(always)]
+    fn weight_of(&self, _: f64, _: f64) -> f64 {
         1.0
     }
 }
@@ -84,7 +90,11 @@ pub struct Rings<'a> {
 impl PairWeight for Rings<'_> {
     #[inline(always)]
     fn weight(&self, i: usize, j: usize) -> f64 {
-        0.5 * (self.x[i].x + self.x[j].x) / self.x[i].x
+        self.weight_of(self.x[i].x, self.x[j].x)
+    }
+    #[inline(always)]
+    fn weight_of(&self, r_i: f64, r_j: f64) -> f64 {
+        0.5 * (r_i + r_j) / r_i
     }
 }
 

@@ -25,8 +25,9 @@
 use super::artificial_stress::TensileCorrection;
 use super::artificial_viscosity::PairViscosity;
 use super::hoop::PairWeight;
+use crate::sph::lanes::{BLOCK, Isa};
 use crate::sph::neighbours::{PairKernel, PairList};
-use crate::sph::tensor::{Mat2, Sym2, Vec2, mirror_mat, mirror_vec};
+use crate::sph::tensor::{Mat2, Sym2, Vec2, mirror_mat, mirror_sym, mirror_vec};
 use rayon::prelude::*;
 
 /// Read-only particle fields the pair loop needs.
@@ -53,7 +54,62 @@ pub struct Rates<'a> {
     pub tensile_power: Option<&'a mut [f64]>,
 }
 
+/// What a block of pairs adds to particle i's sums, lane by lane (see [`Contribution`]).
+#[derive(Clone, Copy)]
+struct Lanes {
+    stress: [[f64; BLOCK]; 2],
+    acc: [[f64; BLOCK]; 2],
+    visc_power: [f64; BLOCK],
+    tensile_power: [f64; BLOCK],
+}
+
+/// What one pair adds to particle i's sums: the stress part of dv/dt before the 1/ρ_i, the pair
+/// terms' part, the viscous power (W/kg, also the viscous heating) and the artificial-stress power
+/// (W/kg, to be subtracted).
+#[derive(Clone, Copy, Default)]
+struct Contribution {
+    stress: Vec2,
+    acc: Vec2,
+    visc_power: f64,
+    tensile_power: f64,
+}
+
+/// The pair formula of the module header for particle i (position `x_i`, velocity `v_i`, sound
+/// speed `c_i`, density `rho_i`, corrected stress `s_i`, artificial-stress side `t_i`) and one
+/// neighbour j as i sees it, with the pair's mass `m_j` (weighted), kernel gradient `g` and value
+/// `w`. One function for the blocked and the scalar (mirrored) pairs, so both sum the same
+/// expressions.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn contribution<V: PairViscosity, T: TensileCorrection>(
+    visc: &V,
+    tensile: &T,
+    (x_i, v_i, c_i, rho_i, s_i, t_i): (Vec2, Vec2, f64, f64, Mat2, (Sym2, f64)),
+    (x_j, v_j, c_j, rho_j, cs_j, t_j): (Vec2, Vec2, f64, f64, Mat2, (Sym2, f64)),
+    m_j: f64,
+    g: Vec2,
+    w: f64,
+) -> Contribution {
+    let stress = (s_i + cs_j) * (g * (m_j / rho_j));
+    let r_ij = x_i - x_j;
+    let v_ij = v_i - v_j;
+    let pi = visc.pi(&r_ij, &v_ij, 0.5 * (c_i + c_j), 0.5 * (rho_i + rho_j));
+    let tg = tensile.pair(t_i, t_j, w).dot(&g);
+    Contribution {
+        stress,
+        acc: (tg - g * pi) * m_j,
+        visc_power: 0.5 * m_j * pi * v_ij.dot(&g),
+        tensile_power: 0.5 * m_j * v_ij.dot(&tg),
+    }
+}
+
 /// Accumulate the same-body momentum and energy rates of the particles `first..first + len`.
+///
+/// Each particle's pairs are taken in blocks (`sph::lanes`): the j-side fields are gathered into
+/// lanes, the pair formula runs over the lanes in one vectorised loop, and the contributions are
+/// then summed one by one in pair order, so the sums are those of a plain pair loop, bit for bit.
+/// Mirrored pairs (RZ, next to the axis) follow, one at a time, through the same formula.
+#[allow(clippy::too_many_arguments)]
 pub fn compute<V: PairViscosity, T: TensileCorrection, W: PairWeight>(
     weight: &W,
     first: usize,
@@ -65,37 +121,25 @@ pub fn compute<V: PairViscosity, T: TensileCorrection, W: PairWeight>(
     mirror: Option<(&PairList, &PairKernel)>,
     out: Rates,
 ) {
+    let isa = Isa::detect();
+    // What the unchecked reads of `lanes` rely on.
+    let n = f.x.len();
+    assert!(kern.w.len() == list.len() && kern.grad_w.len() == list.len(), "kernel values of another list");
+    assert!(list.j.iter().all(|&j| (j as usize) < n), "a neighbour index beyond the particles");
+    assert!([f.v.len(), f.m.len(), f.rho.len(), f.c.len(), f.corrected_stress.len()].iter().all(|&l| l == n));
+    assert!(tensile.covers(n), "artificial-stress fields of another particle set");
+    let ctx = Row { weight, list, kern, f, visc, tensile, mirror };
     let pair_sums = |local: usize| {
         let i = first + local;
-        let (mut stress, mut acc, mut power, mut av, mut tp) = (Vec2::zeros(), Vec2::zeros(), 0.0, 0.0, 0.0);
-        let s_i = f.corrected_stress[i];
-        // One pair (i, j) with j's position, velocity and corrected stress as i sees them (its
-        // mirror image for the mirrored pairs) and the artificial-stress term of the pair.
-        let mut pair = |j: usize, g: Vec2, x_j: Vec2, v_j: Vec2, cs_j: Mat2, tensile_term: Sym2| {
-            let m_j = f.m[j] * weight.weight(i, j);
-            stress += (s_i + cs_j) * (g * (m_j / f.rho[j]));
-            let r_ij = f.x[i] - x_j;
-            let v_ij = f.v[i] - v_j;
-            let pi = visc.pi(&r_ij, &v_ij, 0.5 * (f.c[i] + f.c[j]), 0.5 * (f.rho[i] + f.rho[j]));
-            let tg = tensile_term.dot(&g);
-            acc += (tg - g * pi) * m_j;
-            let visc_power = 0.5 * m_j * pi * v_ij.dot(&g);
-            power += visc_power;
-            av += visc_power;
-            tp -= 0.5 * m_j * v_ij.dot(&tg);
-        };
-        for k in list.range(i) {
-            let j = list.j[k] as usize;
-            pair(j, kern.grad_w[k], f.x[j], f.v[j], f.corrected_stress[j], tensile.term(i, j, kern.w[k]));
+        match isa {
+            Isa::Baseline => ctx.sums(i),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Isa::detect` picks this only where the processor has AVX2.
+            Isa::Avx2 => unsafe { ctx.sums_avx2(i) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above, for AVX-512F.
+            Isa::Avx512 => unsafe { ctx.sums_avx512(i) },
         }
-        if let Some((ml, mk)) = mirror {
-            for k in ml.range(i) {
-                let j = ml.j[k] as usize;
-                let (x_j, v_j, cs_j) = (mirror_vec(f.x[j]), mirror_vec(f.v[j]), mirror_mat(f.corrected_stress[j]));
-                pair(j, mk.grad_w[k], x_j, v_j, cs_j, tensile.term_mirrored(i, j, mk.w[k]));
-            }
-        }
-        (stress / f.rho[i] + acc, f.stress_power[i] + power, av, tp)
     };
     let Rates { dv_dt, de_dt, av_heating, tensile_power } = out;
     let rows = dv_dt.par_iter_mut().zip(de_dt.par_iter_mut()).zip(av_heating.par_iter_mut()).enumerate();
@@ -107,4 +151,187 @@ pub fn compute<V: PairViscosity, T: TensileCorrection, W: PairWeight>(
             (*dv, *de, *heat, _) = pair_sums(local);
         }),
     }
+}
+
+/// What the pair sums of one particle read.
+struct Row<'a, W, V, T> {
+    weight: &'a W,
+    list: &'a PairList,
+    kern: &'a PairKernel,
+    f: &'a Fields<'a>,
+    visc: &'a V,
+    tensile: &'a T,
+    mirror: Option<(&'a PairList, &'a PairKernel)>,
+}
+
+impl<W: PairWeight, V: PairViscosity, T: TensileCorrection> Row<'_, W, V, T> {
+    /// dv/dt, de/dt, viscous heating and artificial-stress power of particle i.
+    #[inline(always)]
+    fn sums(&self, i: usize) -> (Vec2, f64, f64, f64) {
+        let Row { weight, list, f, visc, tensile, mirror, .. } = *self;
+        let own = (f.x[i], f.v[i], f.c[i], f.rho[i], f.corrected_stress[i], tensile.side(i));
+        let mut sums = Sums::default();
+        let range = list.range(i);
+        let last = list.len().saturating_sub(1);
+        let mut start = range.start;
+        while start < range.end {
+            let n = BLOCK.min(range.end - start);
+            let c = lanes(self, own, start, last);
+            for l in 0..n {
+                sums.add(&Contribution {
+                    stress: Vec2::new(c.stress[0][l], c.stress[1][l]),
+                    acc: Vec2::new(c.acc[0][l], c.acc[1][l]),
+                    visc_power: c.visc_power[l],
+                    tensile_power: c.tensile_power[l],
+                });
+            }
+            start += n;
+        }
+        if let Some((ml, mk)) = mirror {
+            for k in ml.range(i) {
+                let j = ml.j[k] as usize;
+                let (x_j, v_j, cs_j) = (mirror_vec(f.x[j]), mirror_vec(f.v[j]), mirror_mat(f.corrected_stress[j]));
+                let (r_j, w_j) = tensile.side(j);
+                let other = (x_j, v_j, f.c[j], f.rho[j], cs_j, (mirror_sym(r_j), w_j));
+                let m_j = f.m[j] * weight.weight(i, j);
+                sums.add(&contribution(visc, tensile, own, other, m_j, mk.grad_w[k], mk.w[k]));
+            }
+        }
+        (sums.stress / f.rho[i] + sums.acc, f.stress_power[i] + sums.power, sums.av, sums.tp)
+    }
+
+    /// [`Row::sums`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sums_avx2(&self, i: usize) -> (Vec2, f64, f64, f64) {
+        self.sums(i)
+    }
+
+    /// [`Row::sums`] compiled for AVX-512.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn sums_avx512(&self, i: usize) -> (Vec2, f64, f64, f64) {
+        self.sums(i)
+    }
+}
+
+/// Running sums of one particle's pairs.
+#[derive(Default)]
+struct Sums {
+    stress: Vec2,
+    acc: Vec2,
+    power: f64,
+    av: f64,
+    tp: f64,
+}
+
+impl Sums {
+    #[inline(always)]
+    fn add(&mut self, c: &Contribution) {
+        self.stress += c.stress;
+        self.acc += c.acc;
+        self.power += c.visc_power;
+        self.av += c.visc_power;
+        self.tp -= c.tensile_power;
+    }
+}
+
+type Own = (Vec2, Vec2, f64, f64, Mat2, (Sym2, f64));
+
+/// The pair formula of [`contribution`] over the block of pairs `start..start + BLOCK` of the
+/// list (lanes past the list's end repeat its last pair, `last`; lanes past the particle's row
+/// compute pairs of the next rows, and the caller sums neither), written out per scalar component
+/// with the same operations in the same order (so the same values), in three loops without
+/// branches that the compiler vectorises: the neighbour fields are gathered and the parts before
+/// the artificial stress's power of the kernel ratio computed, the power is raised
+/// (square-and-multiply over the lanes, as `powi` does), the rest follows. The fields are read
+/// straight from the particle arrays inside the vector loop (gathers): copying them into lanes
+/// one by one first stalled every vector load on the scalar stores it followed (no faster than
+/// the plain loop, measured).
+#[inline(always)]
+fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
+    row: &Row<W, V, T>,
+    own: Own,
+    start: usize,
+    last: usize,
+) -> Lanes {
+    let Row { weight, list, kern, f, visc, tensile, .. } = *row;
+    let (x_i, v_i, c_i, rho_i, s_i, (r_i, w_i)) = own;
+    let mut out = Lanes {
+        stress: [[0.0; BLOCK]; 2],
+        acc: [[0.0; BLOCK]; 2],
+        visc_power: [0.0; BLOCK],
+        tensile_power: [0.0; BLOCK],
+    };
+    let (mut pi, mut ratio, mut m) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+    let (mut gx, mut gy, mut vx, mut vy) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+    let mut r = [[0.0; BLOCK]; 3];
+    for l in 0..BLOCK {
+        let k = (start + l).min(last);
+        // SAFETY: k ≤ last < the list's length, which is that of the kernel arrays, and every j of
+        // the list is below the particle count, the length of every field (both checked in
+        // `compute`).
+        let (g, w, x_j, v_j, m_j, rho_j, c_j, cs_j, (r_j, w_j)) = unsafe {
+            let j = *list.j.get_unchecked(k) as usize;
+            (
+                *kern.grad_w.get_unchecked(k),
+                *kern.w.get_unchecked(k),
+                *f.x.get_unchecked(j),
+                *f.v.get_unchecked(j),
+                *f.m.get_unchecked(j),
+                *f.rho.get_unchecked(j),
+                *f.c.get_unchecked(j),
+                *f.corrected_stress.get_unchecked(j),
+                tensile.side_unchecked(j),
+            )
+        };
+        let m_j = m_j * weight.weight_of(x_i.x, x_j.x);
+        let vol = m_j / rho_j;
+        let (gvx, gvy) = (g.x * vol, g.y * vol);
+        let (m00, m01) = (s_i[(0, 0)] + cs_j[(0, 0)], s_i[(0, 1)] + cs_j[(0, 1)]);
+        let (m10, m11) = (s_i[(1, 0)] + cs_j[(1, 0)], s_i[(1, 1)] + cs_j[(1, 1)]);
+        out.stress[0][l] = m00 * gvx + m01 * gvy;
+        out.stress[1][l] = m10 * gvx + m11 * gvy;
+        let (rx, ry) = (x_i.x - x_j.x, x_i.y - x_j.y);
+        (vx[l], vy[l]) = (v_i.x - v_j.x, v_i.y - v_j.y);
+        pi[l] = visc.pi_of(vx[l] * rx + vy[l] * ry, rx * rx + ry * ry, 0.5 * (c_i + c_j), 0.5 * (rho_i + rho_j));
+        ratio[l] = tensile.ratio(w_i, w_j, w);
+        (gx[l], gy[l], m[l]) = (g.x, g.y, m_j);
+        (r[0][l], r[1][l], r[2][l]) = (r_j.xx, r_j.yy, r_j.xy);
+    }
+    let n = tensile.exponent();
+    let mut power = [1.0; BLOCK];
+    if n != 0 {
+        let (mut base, mut bits) = (ratio, n.unsigned_abs());
+        loop {
+            if bits & 1 != 0 {
+                for l in 0..BLOCK {
+                    power[l] *= base[l];
+                }
+            }
+            bits >>= 1;
+            if bits == 0 {
+                break;
+            }
+            for l in 0..BLOCK {
+                base[l] *= base[l];
+            }
+        }
+        if n < 0 {
+            for p in power.iter_mut() {
+                *p = 1.0 / *p;
+            }
+        }
+    }
+    for l in 0..BLOCK {
+        let r_j = Sym2 { xx: r[0][l], yy: r[1][l], xy: r[2][l] };
+        let t = tensile.finish(r_i, r_j, ratio[l], power[l]);
+        let (gx, gy, m_j) = (gx[l], gy[l], m[l]);
+        let (tgx, tgy) = (t.xx * gx + t.xy * gy, t.xy * gx + t.yy * gy);
+        out.acc[0][l] = (tgx - gx * pi[l]) * m_j;
+        out.acc[1][l] = (tgy - gy * pi[l]) * m_j;
+        out.visc_power[l] = 0.5 * m_j * pi[l] * (vx[l] * gx + vy[l] * gy);
+        out.tensile_power[l] = 0.5 * m_j * (vx[l] * tgx + vy[l] * tgy);
+    }
+    out
 }
