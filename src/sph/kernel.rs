@@ -69,4 +69,27 @@ impl CubicSpline {
         }
         (self.w(r), r_ij * (self.dw_dr(r) / r))
     }
+
+    /// [`CubicSpline::w_and_grad`] without branches: every piece evaluated and the right one
+    /// selected, with the same operations, so the same values (and a loop over pairs
+    /// vectorises).
+    #[inline(always)]
+    pub fn w_and_grad_selected(&self, r_ij: Vec2) -> (f64, Vec2) {
+        let r = r_ij.norm();
+        let q = r * self.inv_h;
+        let t = 2.0 - q;
+        let w_in = self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+        let w_out = self.sigma * 0.25 * t * t * t;
+        let d_in = self.sigma * self.inv_h * (-3.0 * q + 2.25 * q * q);
+        let d_out = -self.sigma * self.inv_h * 0.75 * t * t;
+        let (w, d) = if q < 1.0 {
+            (w_in, d_in)
+        } else if q < 2.0 {
+            (w_out, d_out)
+        } else {
+            (0.0, 0.0)
+        };
+        let grad = r_ij * (d / r);
+        if r <= 0.0 { (self.w(0.0), Vec2::zeros()) } else { (w, grad) }
+    }
 }

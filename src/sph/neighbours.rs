@@ -222,17 +222,60 @@ impl PairKernel {
         self.grad_w.resize(list.len(), Vec2::zeros());
         let w_chunks = split_by_rows(&mut self.w, &list.offsets, n);
         let g_chunks = split_by_rows(&mut self.grad_w, &list.offsets, n);
+        let isa = crate::sph::lanes::Isa::detect();
+        assert!(list.j.iter().all(|&j| (j as usize) < x.len()), "a neighbour index beyond the particles");
         w_chunks.into_par_iter().zip(g_chunks).for_each(|((rows, w), (_, g))| {
             let base = list.offsets[rows.start];
             for i in rows {
-                for k in list.range(i) {
-                    let j = list.j[k] as usize;
-                    let (wk, gk) = kernel.w_and_grad(&(x[i] - image(x[j])));
-                    w[k - base] = wk;
-                    g[k - base] = gk;
+                let range = list.range(i);
+                let (w, g) = (&mut w[range.start - base..range.end - base], &mut g[range.start - base..range.end - base]);
+                let row = KernelRow { js: &list.j[range], x, x_i: x[i], kernel, image: &image };
+                match isa {
+                    crate::sph::lanes::Isa::Baseline => row.fill(w, g),
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `Isa::detect` picks this only where the processor has AVX2.
+                    crate::sph::lanes::Isa::Avx2 => unsafe { row.fill_avx2(w, g) },
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: as above, for AVX-512F.
+                    crate::sph::lanes::Isa::Avx512 => unsafe { row.fill_avx512(w, g) },
                 }
             }
         });
+    }
+}
+
+/// The kernel values of one particle's row of pairs.
+struct KernelRow<'a, F> {
+    /// The row's neighbours, every one below `x.len()` (checked by the caller).
+    js: &'a [u32],
+    x: &'a [Vec2],
+    x_i: Vec2,
+    kernel: &'a super::kernel::CubicSpline,
+    image: &'a F,
+}
+
+impl<F: Fn(Vec2) -> Vec2> KernelRow<'_, F> {
+    /// Write W and ∇W of every pair of the row into `w` and `g` (a loop without branches over
+    /// the pairs, with x_j gathered inside it, which the compiler vectorises; see `sph::lanes`).
+    #[inline(always)]
+    fn fill(&self, w: &mut [f64], g: &mut [Vec2]) {
+        for ((&j, w), g) in self.js.iter().zip(w.iter_mut()).zip(g.iter_mut()) {
+            // SAFETY: every j of the row is below x.len() (checked by `compute_with`).
+            let x_j = unsafe { *self.x.get_unchecked(j as usize) };
+            (*w, *g) = self.kernel.w_and_grad_selected(self.x_i - (self.image)(x_j));
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn fill_avx2(&self, w: &mut [f64], g: &mut [Vec2]) {
+        self.fill(w, g)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn fill_avx512(&self, w: &mut [f64], g: &mut [Vec2]) {
+        self.fill(w, g)
     }
 }
 
