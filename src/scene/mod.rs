@@ -194,7 +194,10 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             }
             (plan::ActivationMeasure::PressureImpulse, _) | (_, None) => {}
             (_, Some(_)) => {
-                return Err(invalid(floor_field, format!("only measure = \"pressure_impulse\" has a floor, not \"{measure}\"")));
+                return Err(invalid(
+                    floor_field,
+                    format!("only measure = \"pressure_impulse\" has a floor, not \"{measure}\""),
+                ));
             }
         }
         for (name, value) in [("threshold", a.threshold), ("ramp", a.ramp)] {

@@ -330,7 +330,12 @@ pub static PARAMS: &[Param] = &[
         description: "pressure-impulse activation only: the pressure floor above which contact pressure adds to the impulse (default 0)",
         get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).and_then(|a| a.pressure_floor_pa),
         set: |s, v| {
-            s.contact.cohesive_zone.as_mut().and_then(|c| c.activation.as_mut()).map(|a| a.pressure_floor_pa = Some(v)).is_some()
+            s.contact
+                .cohesive_zone
+                .as_mut()
+                .and_then(|c| c.activation.as_mut())
+                .map(|a| a.pressure_floor_pa = Some(v))
+                .is_some()
         },
     },
     Param {

@@ -228,7 +228,8 @@ impl PairKernel {
             let base = list.offsets[rows.start];
             for i in rows {
                 let range = list.range(i);
-                let (w, g) = (&mut w[range.start - base..range.end - base], &mut g[range.start - base..range.end - base]);
+                let (w, g) =
+                    (&mut w[range.start - base..range.end - base], &mut g[range.start - base..range.end - base]);
                 let row = KernelRow { js: &list.j[range], x, x_i: x[i], kernel, image: &image };
                 match isa {
                     crate::sph::lanes::Isa::Baseline => row.fill(w, g),

@@ -169,7 +169,8 @@ fn without_cohesive_zone_there_is_no_bond_state() {
 /// and C¹ at both ends (one-sided slopes below 1e-6 of the mean slope 1/Δm within 1e-6 Δm).
 #[test]
 fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
-    let a = Activation { measure: ActivationMeasure::PlasticStrain, threshold: 0.4, ramp: 0.2, pressure_floor_pa: None };
+    let a =
+        Activation { measure: ActivationMeasure::PlasticStrain, threshold: 0.4, ramp: 0.2, pressure_floor_pa: None };
     assert_eq!(a.strength(0.0), 0.0);
     assert_eq!(a.strength(0.4), 0.0);
     assert!((a.strength(0.5) - 0.5).abs() < 1e-12);
@@ -204,8 +205,12 @@ impl GatedPair {
     const DT: f64 = 1e-10;
 
     fn new(x: Vec<Vec2>, dp: f64) -> Self {
-        let activation =
-            Activation { measure: ActivationMeasure::PlasticStrain, threshold: 1.0, ramp: 0.5, pressure_floor_pa: None };
+        let activation = Activation {
+            measure: ActivationMeasure::PlasticStrain,
+            threshold: 1.0,
+            ramp: 0.5,
+            pressure_floor_pa: None,
+        };
         Self::with(x, dp, activation)
     }
 

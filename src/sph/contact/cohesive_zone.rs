@@ -401,14 +401,7 @@ impl Bonds {
     /// (recoverable on closing): the work done against it stays booked as adhesion work, so the
     /// budget closes, and it is not given back. Strength never decreases: activation is a history
     /// (a weld, once made, does not unmake itself in compression).
-    pub fn activate(
-        &mut self,
-        zone: &CohesiveZone,
-        x: &[Vec2],
-        spacing_m: &[f64],
-        measure: Option<&[f64]>,
-        dt_s: f64,
-    ) {
+    pub fn activate(&mut self, zone: &CohesiveZone, x: &[Vec2], spacing_m: &[f64], measure: Option<&[f64]>, dt_s: f64) {
         let (Some(a), Some(m)) = (self.activation, measure) else { return };
         let (cumulative, floor) = (a.measure.is_cumulative(), a.pressure_floor_pa.unwrap_or(0.0));
         for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength < 1.0) {
