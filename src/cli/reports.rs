@@ -26,7 +26,7 @@ const TAYLOR_LADDER: [u32; 4] = [16, 32, 48, 64];
 const WINDOW_STUDIES: [&str; 3] = ["al-steel-window", "al-steel-window-strong-adhesion", "al-steel-window-calibrated"];
 
 /// The calibration studies with a page of their own.
-const CALIBRATIONS: [&str; 2] = ["calibrate-cu-jc", "calibrate-al-steel"];
+const CALIBRATIONS: [&str; 3] = ["calibrate-cu-jc", "calibrate-al-steel", "calibrate-al-steel-impulse-rz"];
 
 /// Regenerate the reports into `out`: the parts in `only`, or all when it is empty.
 pub fn report(out: &Path, data_dir: &Path, overrides: &[String], only: &[Part]) -> Result<(), CliError> {
