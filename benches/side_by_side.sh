@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Throughput of this checkout against a baseline commit, measured side by side in one run: both
 # binaries built, then `coldspray bench` alternated ROUNDS times on each scene — the baseline,
-# this checkout with the midpoint rule, this checkout with the leapfrog — on THREADS threads at
+# this checkout with the midpoint rule, the same with the pair loops' vector lanes compiled for
+# baseline x86-64 only (COLDSPRAY_ISA=baseline: what the lanes' instruction set is worth), this
+# checkout with the leapfrog — on THREADS threads at
 # CELLS cells across, STEPS steps from 20 ns after contact; the best and median particle-steps/s
 # of each, with ratios to the baseline (to this checkout's midpoint rule for a scene the
 # baseline does not have).
@@ -38,13 +40,14 @@ if [ ! -x "$BASE_DIR/target/release/coldspray" ]; then
 fi
 OLD=$BASE_DIR/target/release/coldspray
 
-# One bench run: binary, scene, extra --set (may be empty); prints particle-steps/s.
+# One bench run: binary, scene, extra --set (may be empty), instruction set of the vector lanes
+# (may be empty: the widest the processor has; see src/sph/lanes.rs); prints particle-steps/s.
 bench() {
-  local bin=$1 scene=$2 extra=$3 dir
+  local bin=$1 scene=$2 extra=$3 isa=${4:-} dir
   dir=$(mktemp -d)
   local sets=(--set "resolution.particles_per_diameter=$CELLS")
   [ -n "$extra" ] && sets+=(--set "$extra")
-  "$bin" bench "$ROOT/$scene" --data-dir "$ROOT/reference-data" "${sets[@]}" --steps "$STEPS" \
+  COLDSPRAY_ISA=$isa RAYON_NUM_THREADS=$THREADS "$bin" bench "$ROOT/$scene" --data-dir "$ROOT/reference-data" "${sets[@]}" --steps "$STEPS" \
     --threads "$THREADS" --out "$dir" --force >/dev/null 2>&1
   python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['bench']['timings'][0]['particle_steps_per_s'])" "$dir/bench.json"
   rm -rf "$dir"
@@ -59,6 +62,7 @@ for round in $(seq 1 "$ROUNDS"); do
       echo "$label baseline $(bench "$OLD" "$scene" "")" >>"$RESULTS"
     fi
     echo "$label midpoint $(bench "$NEW" "$scene" "")" >>"$RESULTS"
+    echo "$label midpoint-scalar-lanes $(bench "$NEW" "$scene" "" baseline)" >>"$RESULTS"
     echo "$label leapfrog $(bench "$NEW" "$scene" 'time.integrator="leapfrog"')" >>"$RESULTS"
   done
 done
