@@ -29,6 +29,12 @@ impl PairList {
         self.offsets.len().saturating_sub(1)
     }
 
+    /// Whether every neighbour index is below `n` (what the loops that read the fields of j
+    /// without a bounds check rely on; a maximum, which vectorises, not a search that stops).
+    pub fn indices_below(&self, n: usize) -> bool {
+        self.j.iter().copied().max().is_none_or(|j| (j as usize) < n)
+    }
+
     /// Number of (directed) pairs.
     pub fn len(&self) -> usize {
         self.j.len()
@@ -223,7 +229,7 @@ impl PairKernel {
         let w_chunks = split_by_rows(&mut self.w, &list.offsets, n);
         let g_chunks = split_by_rows(&mut self.grad_w, &list.offsets, n);
         let isa = crate::sph::lanes::Isa::detect();
-        assert!(list.j.iter().all(|&j| (j as usize) < x.len()), "a neighbour index beyond the particles");
+        assert!(list.indices_below(x.len()), "a neighbour index beyond the particles");
         w_chunks.into_par_iter().zip(g_chunks).for_each(|((rows, w), (_, g))| {
             let base = list.offsets[rows.start];
             for i in rows {

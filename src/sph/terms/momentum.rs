@@ -125,7 +125,7 @@ pub fn compute<V: PairViscosity, T: TensileCorrection, W: PairWeight>(
     // What the unchecked reads of `lanes` rely on.
     let n = f.x.len();
     assert!(kern.w.len() == list.len() && kern.grad_w.len() == list.len(), "kernel values of another list");
-    assert!(list.j.iter().all(|&j| (j as usize) < n), "a neighbour index beyond the particles");
+    assert!(list.indices_below(n), "a neighbour index beyond the particles");
     assert!([f.v.len(), f.m.len(), f.rho.len(), f.c.len(), f.corrected_stress.len()].iter().all(|&l| l == n));
     assert!(tensile.covers(n), "artificial-stress fields of another particle set");
     let ctx = Row { weight, list, kern, f, visc, tensile, mirror };
