@@ -77,8 +77,10 @@ struct Contribution {
 /// The pair formula of the module header for particle i (position `x_i`, velocity `v_i`, sound
 /// speed `c_i`, density `rho_i`, corrected stress `s_i`, artificial-stress side `t_i`) and one
 /// neighbour j as i sees it, with the pair's mass `m_j` (weighted), kernel gradient `g` and value
-/// `w`. One function for the blocked and the scalar (mirrored) pairs, so both sum the same
-/// expressions.
+/// `w`, one pair at a time: the form the mirrored pairs (RZ, next to the axis) take. The blocked
+/// same-body pairs evaluate the same expressions component by component in [`lanes`]; the two
+/// must stay in step (the bit-identity check of the RZ history covers both: its same-body pairs
+/// go through `lanes`, its mirrored ones through this).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn contribution<V: PairViscosity, T: TensileCorrection>(
