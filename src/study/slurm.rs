@@ -39,8 +39,11 @@ use std::time::Duration;
 pub const REQUEUED: i32 = 75;
 
 /// An array that has left the queue with results missing is looked for again this many times,
-/// this long apart, before its tasks count as ended (a requeue may be in progress).
-const REQUEUE_REREADS: usize = 3;
+/// this long apart, before its tasks count as ended (a requeue may be in progress). 60 s: 15 s
+/// (3 rereads) was not enough in a clean-clone CI run of session 10 (the requeued job was off
+/// the list longer, its task was resubmitted beside it); the cost is a minute more before a task
+/// that really failed is resubmitted.
+const REQUEUE_REREADS: usize = 12;
 const REQUEUE_SETTLE: Duration = Duration::from_secs(5);
 
 /// How the Slurm executor submits (the CLI's `--slurm-*` options).
