@@ -13,8 +13,10 @@
 //! Arrays: `position_m` (Float64, 3 components, z = 0) as the points; vertex cells
 //! (`connectivity`, `offsets` Int64, `types` UInt8 = 1); point data `velocity_m_per_s` (3
 //! components), `density_kg_per_m3`, `pressure_pa`, `von_mises_pa`, `plastic_strain`,
-//! `temperature_k` (thermal runs only), `specific_internal_energy_j_per_kg`, `body_id`, `fixed`
-//! (all Float64).
+//! `temperature_k` (thermal runs only), with a cohesive zone `bond_strength` (the largest
+//! strength among a particle's unbroken bonds, 0..1) and, under an impulse activation,
+//! `pair_impulse_max_pa_s` (the largest pair impulse among them) and `surface_impulse_pa_s` (the
+//! particle's own), `specific_internal_energy_j_per_kg`, `body_id`, `fixed` (all Float64).
 
 use crate::sph::Simulation;
 use std::io::{self, BufWriter, Write};
@@ -108,6 +110,14 @@ pub fn write_vtu(path: &Path, sim: &Simulation) -> io::Result<()> {
     ];
     if let Some(t) = &st.temperature {
         point_data.push(f64s("temperature_k", 1, n, t.iter().copied()));
+    }
+    if let Some(b) = &sim.bonds {
+        let (strength, impulse) = b.per_particle();
+        point_data.push(f64s("bond_strength", 1, n, strength.into_iter()));
+        if !b.surface_impulse_pa_s.is_empty() {
+            point_data.push(f64s("pair_impulse_max_pa_s", 1, n, impulse.into_iter()));
+            point_data.push(f64s("surface_impulse_pa_s", 1, n, b.surface_impulse_pa_s.iter().copied()));
+        }
     }
     point_data.extend([
         f64s("specific_internal_energy_j_per_kg", 1, n, st.e.iter().copied()),

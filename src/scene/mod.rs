@@ -186,19 +186,22 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             plan::ActivationMeasure::Temperature => ("temperature", " K", 1e4),
             plan::ActivationMeasure::Pressure => ("pressure", " Pa", 1e12),
             plan::ActivationMeasure::PressureImpulse => ("pressure_impulse", " Pa·s", 1e6),
+            plan::ActivationMeasure::SurfaceImpulse => ("surface_impulse", " Pa·s", 1e6),
         };
         let floor_field = "contact.cohesive_zone.activation.pressure_floor_pa";
         match (a.measure, a.pressure_floor_pa) {
-            (plan::ActivationMeasure::PressureImpulse, Some(f)) if !(0.0..=1e12).contains(&f) => {
+            (m, Some(f)) if m.is_cumulative() && !(0.0..=1e12).contains(&f) => {
                 return Err(invalid(floor_field, format!("{f} Pa is out of range: 0 to 1e12 Pa")));
             }
-            (plan::ActivationMeasure::PressureImpulse, _) | (_, None) => {}
-            (_, Some(_)) => {
+            (m, Some(_)) if !m.is_cumulative() => {
                 return Err(invalid(
                     floor_field,
-                    format!("only measure = \"pressure_impulse\" has a floor, not \"{measure}\""),
+                    format!(
+                        "only measure = \"pressure_impulse\" or \"surface_impulse\" has a floor, not \"{measure}\""
+                    ),
                 ));
             }
+            _ => {}
         }
         for (name, value) in [("threshold", a.threshold), ("ramp", a.ramp)] {
             if value > max {

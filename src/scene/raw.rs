@@ -239,15 +239,15 @@ pub struct CohesiveZone {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Activation {
-    /// `plastic_strain` (1), `temperature` (K, needs `[thermal]`), `pressure` (Pa) or
-    /// `pressure_impulse` (Pa·s).
+    /// `plastic_strain` (1), `temperature` (K, needs `[thermal]`), `pressure` (Pa),
+    /// `pressure_impulse` (Pa·s, per pair) or `surface_impulse` (Pa·s, per particle).
     pub measure: crate::sph::plan::ActivationMeasure,
     /// Threshold of the measure at which bonds start to gain strength.
     pub threshold: f64,
     /// Width of the C¹ ramp from zero to full strength, in the measure's unit.
     pub ramp: f64,
-    /// `pressure_impulse` only: the pressure floor p_f (Pa) above which pressure adds to the
-    /// impulse (default 0).
+    /// `pressure_impulse` and `surface_impulse` only: the pressure floor p_f (Pa) above which
+    /// pressure adds to the impulse (default 0).
     pub pressure_floor_pa: Option<f64>,
 }
 

@@ -75,6 +75,7 @@ use super::neighbours::Neighbours;
 use super::passes::{self, Counters, Rates, Workspace};
 use super::plan::{ActivationMeasure, CohesiveZone, Integrator, Plan};
 use super::tensor::Vec2;
+use super::terms::smoothed_pressure;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -463,7 +464,12 @@ impl Simulation {
         {
             bonds.commit(&zone, &self.particles.state.x);
             let (state, p) = (&self.particles.state, &self.particles.p);
-            bonds.activate(&zone, &state.x, &k.spacing_m, activation_measure(&zone, state, p), dt);
+            let smoothed = surface_pressure(&zone, &self.ws, &self.neighbours, &self.kernel, &self.particles);
+            let measure = smoothed.as_deref().or(activation_measure(&zone, state, p));
+            if let Some(m) = measure {
+                bonds.add_surface_impulse(&self.neighbours.cross, &state.x, &k.spacing_m, m, dt);
+            }
+            bonds.activate(&zone, &state.x, &k.spacing_m, measure, dt);
         }
         self.book(dt);
         Ok(dt)
@@ -988,12 +994,38 @@ fn extrapolate(start: &mut State, half: &State) {
     }
 }
 
+/// The kernel-averaged pressure the surface impulse reads (`terms::smoothed_pressure`), from the
+/// kernel values and pressures of the step's last rate evaluation; `None` under other measures.
+fn surface_pressure(
+    zone: &CohesiveZone,
+    ws: &Workspace,
+    nbrs: &Neighbours,
+    kernel: &CubicSpline,
+    particles: &Particles,
+) -> Option<Vec<f64>> {
+    if zone.activation?.measure != ActivationMeasure::SurfaceImpulse {
+        return None;
+    }
+    let mass = ws.mu.as_deref().unwrap_or(&particles.m);
+    let mut out = vec![0.0; particles.len()];
+    smoothed_pressure::compute(
+        &nbrs.same,
+        &ws.same_kernel,
+        &particles.p,
+        mass,
+        &particles.state.rho,
+        kernel.w(0.0),
+        &mut out,
+    );
+    Some(out)
+}
+
 /// The per-particle field a cohesive zone's activation criterion reads (`None` without one):
 /// a field of `state`, or the pressure `p` of the last evaluation.
 fn activation_measure<'a>(zone: &CohesiveZone, state: &'a State, p: &'a [f64]) -> Option<&'a [f64]> {
     match zone.activation?.measure {
         ActivationMeasure::PlasticStrain => state.eps_p.as_deref(),
         ActivationMeasure::Temperature => state.temperature.as_deref(),
-        ActivationMeasure::Pressure | ActivationMeasure::PressureImpulse => Some(p),
+        ActivationMeasure::Pressure | ActivationMeasure::PressureImpulse | ActivationMeasure::SurfaceImpulse => Some(p),
     }
 }

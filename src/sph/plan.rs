@@ -191,13 +191,24 @@ pub enum ActivationMeasure {
     /// floor keeps the slow residual contact pressure of a resting particle from adding up with
     /// time, so that the judgement's decision cap does not decide what bonds.
     PressureImpulse,
+    /// Surface impulse (Pa·s): each particle's own impulse I_i = ∫ max(p̃_i − p_f, 0) dt taken
+    /// while it is at the interface (a particle of the other body within the contact range, see
+    /// `Bonds::add_surface_impulse`), p̃ the kernel-averaged pressure of its body
+    /// (`terms::smoothed_pressure`: the EOS pressure of surface particles alternates from one to
+    /// the next where the penalty loads a stair-stepped lattice surface), the bond reading the
+    /// mean of its two particles' impulses. The pressure impulse of a material point of the interface rather than
+    /// of a pair: where the bodies slide along each other (the jetting rim) a point touches one
+    /// partner after another, each for a time ∝ Δp / v_slip, so a pair's impulse shrinks with the
+    /// spacing there while a point's does not; a bond made with a new partner starts from what
+    /// both points have already taken. Same floor as the pressure impulse.
+    SurfaceImpulse,
 }
 
 impl ActivationMeasure {
-    /// Whether the measure is accumulated over the pair's contact history (per bond) rather than
-    /// read from the particles' fields now.
+    /// Whether the measure is accumulated over the contact history (per bond or per particle)
+    /// rather than read from the particles' fields now.
     pub fn is_cumulative(self) -> bool {
-        self == ActivationMeasure::PressureImpulse
+        matches!(self, ActivationMeasure::PressureImpulse | ActivationMeasure::SurfaceImpulse)
     }
 }
 
@@ -210,12 +221,12 @@ impl ActivationMeasure {
 pub struct Activation {
     pub measure: ActivationMeasure,
     /// Threshold m0 (1 for plastic strain, K for temperature, Pa for pressure, Pa·s for the
-    /// pressure impulse).
+    /// pressure and surface impulses).
     pub threshold: f64,
     /// Ramp width Δm (same unit as the threshold, > 0).
     pub ramp: f64,
-    /// Pressure floor p_f of the pressure-impulse measure (Pa): only the pressure above it adds
-    /// to the impulse. `None` (read as 0 Pa) for that measure by default; the other measures have
+    /// Pressure floor p_f of the two impulse measures (Pa): only the pressure above it adds to
+    /// the impulse. `None` (read as 0 Pa) for those measures by default; the other measures have
     /// none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pressure_floor_pa: Option<f64>,

@@ -333,6 +333,50 @@ fn pressure_impulse_accumulates_above_its_floor_while_touching() {
     assert_eq!(pair.bonds.bonds[0].strength, 1.0, "welded");
 }
 
+/// The surface impulse belongs to a point of the interface, not to a pair: a particle pressed
+/// (at the interface: within 1.5 spacings of the other body) at 5 GPa over a 1 GPa floor (0.4 Pa·s a step of 1e-10 s) for 5 steps on one partner and 5 on
+/// the next has taken 4 Pa·s, partners that are not pressed above the floor none, so its new bond
+/// reads the mean 2 Pa·s and has half strength (threshold 1, ramp 2), where the pair impulse of
+/// the same history gives the new bond only the 5 steps at its mean pressure of 3 GPa (1 Pa·s, no
+/// strength). A step apart adds nothing, and the first bond, no longer touching, keeps its
+/// strength. The points' impulses are the same under either measure (kept for output).
+#[test]
+fn surface_impulse_follows_a_point_that_slides_from_partner_to_partner() {
+    let (dp, dt) = (1e-6, 1e-10);
+    let run = |measure: ActivationMeasure| {
+        let activation = Activation { measure, threshold: 1.0, ramp: 2.0, pressure_floor_pa: Some(1e9) };
+        let zone = CohesiveZone { activation: Some(activation), ..ZONE };
+        let mut bonds = Bonds::gated(3, Some(activation));
+        let p = [5e9, 1e9, 1e9];
+        let step = |bonds: &mut Bonds, x: &[Vec2]| {
+            let cross = Neighbours::build(x, &[0, 1, 1], 2.6 * dp).cross;
+            bonds.form(&cross, x, &[dp; 3]);
+            bonds.activate(&zone, x, &[dp; 3], Some(&p), 0.0);
+            bonds.add_surface_impulse(&cross, x, &[dp; 3], &p, dt);
+            bonds.activate(&zone, x, &[dp; 3], Some(&p), dt);
+        };
+        let over = |k: f64, lift: f64| vec![Vec2::new(k * dp, dp + lift), Vec2::new(0.0, 0.0), Vec2::new(dp, 0.0)];
+        for _ in 0..5 {
+            step(&mut bonds, &over(0.0, 0.0));
+        }
+        step(&mut bonds, &over(0.5, 2.0 * dp));
+        for _ in 0..5 {
+            step(&mut bonds, &over(1.0, 0.0));
+        }
+        bonds
+    };
+    let surface = run(ActivationMeasure::SurfaceImpulse);
+    let i = &surface.surface_impulse_pa_s;
+    assert!((i[0] - 4.0).abs() < 1e-12 && i[1] == 0.0 && i[2] == 0.0, "impulses {i:?}");
+    let strength = |b: &Bonds, j: u32| b.bonds.iter().find(|b| b.j == j).map(|b| b.strength);
+    assert_eq!(surface.counts.formed, 2);
+    assert!(strength(&surface, 1).unwrap() < 1e-9, "first partner: a mean of 1 Pa·s, the threshold");
+    assert!((strength(&surface, 2).unwrap() - 0.5).abs() < 1e-9, "{:?}", strength(&surface, 2));
+    let pair = run(ActivationMeasure::PressureImpulse);
+    assert_eq!(pair.surface_impulse_pa_s, surface.surface_impulse_pa_s, "kept for output under either measure");
+    assert!(strength(&pair, 2).unwrap() < 1e-9, "the pair impulse starts again with each partner");
+}
+
 /// A pressure floor on any measure but the pressure impulse is refused, naming the field.
 #[test]
 fn a_pressure_floor_belongs_to_the_pressure_impulse_only() {
@@ -351,6 +395,7 @@ fn a_pressure_floor_belongs_to_the_pressure_impulse_only() {
     let err = load("plastic_strain").unwrap_err().to_string();
     assert!(err.contains("contact.cohesive_zone.activation.pressure_floor_pa"), "{err}");
     load("pressure_impulse").expect("the impulse measure takes a floor");
+    load("surface_impulse").expect("the surface impulse takes a floor");
 }
 
 /// An activation threshold out of its measure's range is refused, naming the field and the range

@@ -27,8 +27,9 @@
 //! Bonding by mechanism (a plan's `activation`). A bond then forms dormant: it carries and stores
 //! nothing, so its openings are not tracked and cannot break it; while its pair touches it is
 //! re-anchored to the pair's current geometry, and its strength rises along the activation ramp
-//! of the pair's measure (plastic strain, temperature, pressure, or the pressure impulse the bond
-//! has taken while touching), so a weld is measured from where and when it is made. See
+//! of the pair's measure (plastic strain, temperature, pressure, the pressure impulse the bond
+//! has taken while touching, or the mean surface impulse its two particles have taken while
+//! touching the other body), so a weld is measured from where and when it is made. See
 //! [`Bonds::activate`].
 //!
 //! The seed's kernel-scale reading (`reach = "kernel"`, an upper bound of it). The seed lets the
@@ -51,7 +52,7 @@
 //! is kept in the energy budget (`adhesion_work`).
 
 use crate::sph::neighbours::PairList;
-use crate::sph::plan::{Activation, CohesiveZone, Reach};
+use crate::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Reach};
 use crate::sph::tensor::Vec2;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
@@ -72,7 +73,8 @@ pub struct Bond {
     pub strength: f64,
     pub broken: bool,
     /// Pressure impulse the pair has taken while touching (Pa·s; the `pressure_impulse`
-    /// activation measure, 0 under the others).
+    /// activation measure, 0 under the others; under `surface_impulse` the mean of its two
+    /// particles' impulses when its strength was last raised or it last touched).
     #[serde(default)]
     pub impulse_pa_s: f64,
 }
@@ -150,6 +152,10 @@ pub struct Bonds {
     reach: Reach,
     kernel_support_m: f64,
     pub counts: BondCounts,
+    /// Pressure impulse each particle has taken while touching the other body (Pa·s; what the
+    /// `surface_impulse` measure reads; kept under `pressure_impulse` too, for output; empty
+    /// under the other measures).
+    pub surface_impulse_pa_s: Vec<f64>,
     /// Scratch of one stage: bonds carrying traction per particle, and each bond's traction over
     /// σ0 and direction.
     carrying: Vec<u32>,
@@ -163,6 +169,10 @@ pub struct BondHistory {
     /// Active bonds per particle.
     pub count: Vec<u32>,
     pub counts: BondCounts,
+    /// Each particle's surface impulse (Pa·s; empty unless the measure is an impulse; absent
+    /// from checkpoints written before it existed).
+    #[serde(default)]
+    pub surface_impulse_pa_s: Vec<f64>,
 }
 
 /// Fields the bond loop reads.
@@ -192,7 +202,10 @@ impl Bonds {
     /// Bond state whose bonds form dormant and gain strength by `activation` (see
     /// [`Bonds::activate`]).
     pub fn gated(n: usize, activation: Option<Activation>) -> Self {
-        Bonds { activation, ..Bonds::new(n) }
+        // Both impulse measures keep the points' impulses: the pair impulse's runs show them too
+        // (VTK output), so the two readings of one run can be set side by side.
+        let points = activation.is_some_and(|a| a.measure.is_cumulative());
+        Bonds { activation, surface_impulse_pa_s: if points { vec![0.0; n] } else { Vec::new() }, ..Bonds::new(n) }
     }
 
     /// Bond state for `zone`, with the kernel support 2h (m) its kernel reach bonds within.
@@ -233,7 +246,12 @@ impl Bonds {
     /// What a checkpoint keeps of the bond state: the bonds and the counts (the rest is the
     /// plan's, or rebuilt from the bonds, or scratch of one stage).
     pub fn history(&self) -> BondHistory {
-        BondHistory { bonds: self.bonds.clone(), count: self.count.clone(), counts: self.counts }
+        BondHistory {
+            bonds: self.bonds.clone(),
+            count: self.count.clone(),
+            counts: self.counts,
+            surface_impulse_pa_s: self.surface_impulse_pa_s.clone(),
+        }
     }
 
     /// Put back the state `history` kept (on bonds made for the same plan by [`Bonds::for_zone`]).
@@ -242,6 +260,9 @@ impl Bonds {
         self.bonds = history.bonds;
         self.count = history.count;
         self.counts = history.counts;
+        if history.surface_impulse_pa_s.len() == self.surface_impulse_pa_s.len() {
+            self.surface_impulse_pa_s = history.surface_impulse_pa_s;
+        }
     }
 
     /// Bond the pair (i, j) at distance `r` unless it has been bonded before.
@@ -382,10 +403,12 @@ impl Bonds {
     /// change: its pair touches (lattice spacing, `spacing_m` per particle, as at formation), or
     /// it is closed. `measure` is the per-particle field the criterion reads (plastic strain,
     /// temperature or pressure; `None` when the plan does not track it, which the scene check
-    /// rules out). No-op without an activation criterion. A cumulative measure (the pressure
-    /// impulse) adds `max(m̄ − p_f, 0) dt_s` to the bond's own impulse while its pair touches and
-    /// reads that: `dt_s` is the time the measure held over (the step just made; 0 where no time
-    /// has passed, as for bonds just formed at the start of a step).
+    /// rules out). No-op without an activation criterion. A cumulative measure adds up over
+    /// `dt_s`, the time the measure held over (the step just made; 0 where no time has passed, as
+    /// for bonds just formed at the start of a step): the pressure impulse adds `max(m̄ − p_f, 0)
+    /// dt_s` to the bond's own impulse while its pair touches and reads that; the surface impulse
+    /// reads the mean of the bond's two particles' sums, which [`Bonds::add_surface_impulse`]
+    /// adds up.
     ///
     /// A touching pair's bond is re-anchored first: its normal, closest approach and history are
     /// those of the pair now, so its opening is zero and a weld made now is measured from where
@@ -404,6 +427,8 @@ impl Bonds {
     pub fn activate(&mut self, zone: &CohesiveZone, x: &[Vec2], spacing_m: &[f64], measure: Option<&[f64]>, dt_s: f64) {
         let (Some(a), Some(m)) = (self.activation, measure) else { return };
         let (cumulative, floor) = (a.measure.is_cumulative(), a.pressure_floor_pa.unwrap_or(0.0));
+        let surface = a.measure == ActivationMeasure::SurfaceImpulse;
+        let points = &self.surface_impulse_pa_s;
         for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength < 1.0) {
             let (i, j) = (b.i as usize, b.j as usize);
             let d = x[i] - x[j];
@@ -413,7 +438,9 @@ impl Bonds {
                 b.normal = d / r;
                 b.closest_m = r;
                 b.lambda_max = 0.0;
-                if cumulative {
+                if surface {
+                    b.impulse_pa_s = 0.5 * (points[i] + points[j]);
+                } else if cumulative {
                     b.impulse_pa_s += (pair - floor).max(0.0) * dt_s;
                 }
             } else if b.strength == 0.0 || effective(b, zone, d).0 > 0.0 {
@@ -427,6 +454,29 @@ impl Bonds {
                     self.counts.active += 1;
                 }
                 b.strength = s;
+            }
+        }
+    }
+
+    /// The surface impulse's step (before [`Bonds::activate`] reads it; no-op unless the
+    /// activation is an impulse): every particle at the interface now, a particle of another
+    /// body within `CONTACT_RANGE` times their mean lattice spacing (`spacing_m`; `cross` the
+    /// cross-body pairs), adds max(p_i − p_f, 0) `dt_s` of `p` (Pa; the kernel-averaged pressure
+    /// in a simulation), once however many partners it has. The range is the contact's, not the
+    /// touching distance of bond formation: the surface of a lattice-cut sphere is stair-stepped,
+    /// and where the penalty holds the lowest steps at one spacing the particles between them sit
+    /// a little farther (measured at 28 cells, 400 m/s: touching particles took 2–6 Pa·s, those
+    /// between them 0.1), though they are pressed as much; the next layer lies two spacings away.
+    pub fn add_surface_impulse(&mut self, cross: &PairList, x: &[Vec2], spacing_m: &[f64], p: &[f64], dt_s: f64) {
+        let Some(a) = self.activation.filter(|a| a.measure.is_cumulative()) else { return };
+        let floor = a.pressure_floor_pa.unwrap_or(0.0);
+        for (i, impulse) in self.surface_impulse_pa_s.iter_mut().enumerate() {
+            let at_interface = cross.range(i).any(|k| {
+                let j = cross.j[k] as usize;
+                (x[i] - x[j]).norm() <= super::CONTACT_RANGE * 0.5 * (spacing_m[i] + spacing_m[j])
+            });
+            if at_interface {
+                *impulse += (p[i] - floor).max(0.0) * dt_s;
             }
         }
     }
@@ -477,5 +527,19 @@ impl Bonds {
     /// Whether particle `i` has an active bond (unbroken, strength > 0).
     pub fn is_bonded(&self, i: usize) -> bool {
         self.count[i] > 0
+    }
+
+    /// Per particle, the largest strength (0..1) and the largest pair impulse (Pa·s) among its
+    /// unbroken bonds (zeros for a particle without one), for output.
+    pub fn per_particle(&self) -> (Vec<f64>, Vec<f64>) {
+        let n = self.count.len();
+        let (mut strength, mut impulse) = (vec![0.0; n], vec![0.0; n]);
+        for b in self.bonds.iter().filter(|b| !b.broken) {
+            for k in [b.i as usize, b.j as usize] {
+                strength[k] = f64::max(strength[k], b.strength);
+                impulse[k] = f64::max(impulse[k], b.impulse_pa_s);
+            }
+        }
+        (strength, impulse)
     }
 }

@@ -7,5 +7,6 @@ pub mod continuity;
 pub mod heat_conduction;
 pub mod hoop;
 pub mod momentum;
+pub mod smoothed_pressure;
 pub mod stress_rate;
 pub mod velocity_gradient;
