@@ -278,13 +278,25 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         plan::Lattice {
             positions: l.positions.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect(),
             fixed: l.fixed.iter().zip(&keep).filter(|(_, k)| **k).map(|(f, _)| *f).collect(),
+            areas_m2: l.areas_m2.map(|a| a.iter().zip(&keep).filter(|(_, k)| **k).map(|(a, _)| *a).collect()),
         }
     };
     let substrate = substrate_scene.map(|_| {
         half(geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, -(ny as f64) * dp), nx, ny, dp, fixed_rows))
     });
     let gap = scene.particle.gap_spacings * dp;
+    let shells = scene.particle.lattice == raw::ParticleLattice::Shells;
+    if shells && (scene.particle.shape != raw::ParticleShape::Disc || ppd % 2 != 0) {
+        return Err(invalid(
+            "particle.lattice",
+            format!(
+                "\"shells\" is for a disc (particle.shape = \"disc\") with an even resolution.particles_per_diameter (the rings' count is half of it); got shape {:?}, {ppd} cells",
+                scene.particle.shape
+            ),
+        ));
+    }
     let particle = half(match (scene.particle.shape, scene.particle.length_m) {
+        (raw::ParticleShape::Disc, None) if shells => geometry::disc_shells(Vec2::new(0.0, 0.5 * d + gap), d, ppd),
         (raw::ParticleShape::Disc, None) => geometry::disc(Vec2::new(0.0, 0.5 * d + gap), d, ppd),
         (raw::ParticleShape::Bar, Some(length)) => {
             let rows = ((length / dp).round() as usize).max(1);

@@ -77,6 +77,26 @@ pub struct Particle {
     pub shape: ParticleShape,
     /// Length of a bar along the impact direction (m); bars only.
     pub length_m: Option<f64>,
+    /// How a disc's particles are laid out: `square` (default; the square lattice, cells whose
+    /// centre lies inside the circle) or `shells` (concentric rings, a smooth surface; even
+    /// `particles_per_diameter` only).
+    #[serde(default, skip_serializing_if = "ParticleLattice::is_square")]
+    pub lattice: ParticleLattice,
+}
+
+/// Layout of a disc's particles (see `scene::geometry`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ParticleLattice {
+    #[default]
+    Square,
+    Shells,
+}
+
+impl ParticleLattice {
+    fn is_square(&self) -> bool {
+        *self == ParticleLattice::Square
+    }
 }
 
 /// Shape of the impacting body.

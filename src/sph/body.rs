@@ -88,13 +88,14 @@ impl Particles {
         for (b, bp) in plan.bodies.iter().enumerate() {
             let start = state.x.len();
             let rho0 = bp.material.reference_density();
-            let areal = rho0 * bp.spacing_m * bp.spacing_m;
+            let square = rho0 * bp.spacing_m * bp.spacing_m;
             let ring = plan.geometry == super::plan::Geometry::Axisymmetric;
             let v0 = Vec2::new(bp.velocity_m_per_s[0], bp.velocity_m_per_s[1]);
-            for (x, &f) in bp.lattice.positions.iter().zip(&bp.lattice.fixed) {
+            for (k, (x, &f)) in bp.lattice.positions.iter().zip(&bp.lattice.fixed).enumerate() {
                 state.x.push(*x);
                 state.v.push(if f { Vec2::zeros() } else { v0 });
                 state.rho.push(rho0);
+                let areal = bp.lattice.areas_m2.as_ref().map_or(square, |a| rho0 * a[k]);
                 m.push(if ring { areal * 2.0 * std::f64::consts::PI * x.x } else { areal });
                 body.push(b as u32);
                 fixed.push(f);

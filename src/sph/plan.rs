@@ -16,6 +16,9 @@ pub struct Lattice {
     pub positions: Vec<Vec2>,
     /// Whether each particle is held fixed (zero velocity, position constant).
     pub fixed: Vec<bool>,
+    /// Area of each particle's cell in the lattice plane (m²); `None`: every particle has Δp²
+    /// (the square lattice). The particle's mass is ρ0 times it (times 2π r in RZ).
+    pub areas_m2: Option<Vec<f64>>,
 }
 
 /// One body: a material, a set of particles and their initial state.
@@ -398,6 +401,9 @@ pub fn plan_key(plan: &Plan) -> String {
         let mut text = String::with_capacity(34 * b.lattice.positions.len());
         for (x, f) in b.lattice.positions.iter().zip(&b.lattice.fixed) {
             text.push_str(&format!("{:016x}{:016x}{}", x.x.to_bits(), x.y.to_bits(), u8::from(*f)));
+        }
+        for a in b.lattice.areas_m2.iter().flatten() {
+            text.push_str(&format!("{:016x}", a.to_bits()));
         }
         key.push_str(&format!("|lattice {:016x}", fnv1a(&text)));
     }

@@ -15,8 +15,11 @@ fn cylinder(nx: usize, ny: usize, dp: f64) -> Plan {
     let m = common::material("al_pure", true);
     let full = geometry::rectangle(Vec2::new(-(nx as f64) * dp, 0.0), 2 * nx, ny, dp, 0);
     let keep: Vec<usize> = (0..full.positions.len()).filter(|&k| full.positions[k].x > 0.0).collect();
-    let lattice =
-        plan::Lattice { positions: keep.iter().map(|&k| full.positions[k]).collect(), fixed: vec![false; keep.len()] };
+    let lattice = plan::Lattice {
+        positions: keep.iter().map(|&k| full.positions[k]).collect(),
+        fixed: vec![false; keep.len()],
+        areas_m2: None,
+    };
     Plan {
         geometry: Geometry::Axisymmetric,
         name: "rz-cylinder".into(),
@@ -171,7 +174,7 @@ fn ring_masses_give_the_volume_of_the_solid_of_revolution() {
 fn ring_contact_conserves_axial_momentum() {
     let dp = 1e-6;
     let m = common::material("al_pure", true);
-    let ring = |x: Vec2| plan::Lattice { positions: vec![x], fixed: vec![false] };
+    let ring = |x: Vec2| plan::Lattice { positions: vec![x], fixed: vec![false], areas_m2: None };
     let plan = Plan {
         geometry: Geometry::Axisymmetric,
         name: "two-rings".into(),
@@ -365,7 +368,7 @@ fn verney_inner_radius(layers: usize) -> (f64, f64) {
         }
     }
     let n_particles = positions.len();
-    let lattice = plan::Lattice { positions: positions.clone(), fixed: vec![false; n_particles] };
+    let lattice = plan::Lattice { positions: positions.clone(), fixed: vec![false; n_particles], areas_m2: None };
     let body = BodyPlan::new("shell", material, dp, lattice, Vec2::zeros(), 293.0);
     let plan = common::single_body_plan("verney", Geometry::Axisymmetric, body, 1.3 * dp, 150e-6);
     let mut sim = Simulation::new(plan);

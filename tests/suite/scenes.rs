@@ -224,3 +224,36 @@ fn typed_variants_equal_text_overrides() {
         assert!(msg.contains(key) && msg.contains(why) && msg.contains("calibrate-cu-jc.toml"), "{msg}");
     }
 }
+
+/// A disc on rings: the cell areas sum to the disc's area π d²/4 (to round-off), every cell is
+/// within 25 % of Δp², no particle lies on the axis and the layout is symmetric about it (so RZ
+/// keeps the half x > 0 as the same body), the outer ring lies Δp/2 inside the circle, and no two
+/// particles are closer than the innermost ring's four, √2 Δp/2 apart (a square lattice's closest
+/// are Δp apart).
+#[test]
+fn a_disc_on_rings_has_the_discs_area_a_smooth_surface_and_no_particle_on_the_axis() {
+    use coldspray::scene::geometry;
+    use coldspray::sph::tensor::Vec2;
+    for n in [10, 14, 20, 28, 36] {
+        let (d, centre) = (25e-6, Vec2::new(0.0, 20e-6));
+        let dp = d / n as f64;
+        let l = geometry::disc_shells(centre, d, n);
+        let areas = l.areas_m2.as_ref().unwrap();
+        let total: f64 = areas.iter().sum();
+        let disc = std::f64::consts::PI * d * d / 4.0;
+        assert!((total / disc - 1.0).abs() < 1e-12, "{n} cells: area {total} against {disc}");
+        assert!(areas.iter().all(|a| (a / (dp * dp) - 1.0).abs() < 0.25), "{n} cells: a cell area far from Δp²");
+        assert!(l.positions.iter().all(|x| x.x.abs() > 0.1 * dp), "{n} cells: a particle on the axis");
+        let mirrored = |x: &Vec2| l.positions.iter().any(|y| (y.x + x.x).abs() < 1e-18 && (y.y - x.y).abs() < 1e-18);
+        assert!(l.positions.iter().all(mirrored), "{n} cells: not symmetric about the axis");
+        let outer = l.positions.iter().map(|x| (x - centre).norm()).fold(0.0, f64::max);
+        assert!((outer - (0.5 * d - 0.5 * dp)).abs() < 1e-15, "{n} cells: outer ring at {outer}");
+        let closest = l
+            .positions
+            .iter()
+            .enumerate()
+            .flat_map(|(i, x)| l.positions[i + 1..].iter().map(move |y| (x - y).norm()))
+            .fold(f64::INFINITY, f64::min);
+        assert!(closest > 0.7071 * dp, "{n} cells: two particles {:.4} Δp apart", closest / dp);
+    }
+}
