@@ -169,7 +169,10 @@ pub fn converge_window(
         .map(|&n| study.with(&[("resolution.particles_per_diameter", n as f64)]).map(|s| (n, s)))
         .collect::<Result<Vec<_>, _>>()?;
     let executor = executor.executor(&study.name, Parallelism::Across)?;
-    let dir = out.prepare(&study.name, "window-converge", &["window_converge.json", "README.md"])?;
+    let per_level: Vec<String> = resolutions.iter().map(|n| format!("evaluations_{n}_cells.csv")).collect();
+    let files: Vec<&str> =
+        ["window_converge.json", "README.md"].into_iter().chain(per_level.iter().map(String::as_str)).collect();
+    let dir = out.prepare(&study.name, "window-converge", &files)?;
     let bar = spinner(false, "window searches");
     let mut levels = Vec::new();
     for (n, level) in &ladder {
@@ -186,6 +189,8 @@ pub fn converge_window(
                 w.evaluations.len()
             ),
         );
+        // Each level's runs as soon as it ends, so that an interrupted ladder keeps what it did.
+        super::impacts::write_table(&dir.join(format!("evaluations_{n}_cells.csv")), None, &w.evaluations)?;
         levels.push(window::WindowLevel::new(*n, &w, wall));
     }
     bar.finish_and_clear();

@@ -338,7 +338,8 @@ pub enum Command {
         #[arg(long, value_delimiter = ',', default_values_t = crate::study::converge::OBSERVABLES.iter().map(|s| s.to_string()).collect::<Vec<_>>())]
         observables: Vec<String>,
         /// Converge the deposition window instead: the study's window search (its [window]
-        /// section) at each resolution; writes window_converge.json and README.md.
+        /// section) at each resolution; writes window_converge.json, README.md and each level's
+        /// runs (evaluations_N_cells.csv, written as soon as that level ends).
         #[arg(long)]
         window: bool,
         /// Converge in time instead: the study at its own resolution and these Courant numbers,
