@@ -43,7 +43,11 @@ pub fn window(args: &SceneArgs, out: &OutArgs, executor: &ExecutorArgs, quiet: b
 }
 
 /// The impact table (CSV, and Parquet when asked) of judged runs.
-pub(super) fn write_table(csv: &Path, parquet: Option<&Path>, results: &[ImpactResult]) -> Result<(), output::OutputError> {
+pub(super) fn write_table(
+    csv: &Path,
+    parquet: Option<&Path>,
+    results: &[ImpactResult],
+) -> Result<(), output::OutputError> {
     let err = |path: &Path| {
         let path = path.to_path_buf();
         move |e: polars::prelude::PolarsError| output::OutputError::Table { path, message: e.to_string() }

@@ -105,3 +105,38 @@ fn corrected_velocity_gradient_is_exact_for_linear_fields() {
         assert!(err < 1e-9, "particle {i} at {:?}: L = {l_i}", x[i]);
     }
 }
+
+/// The kernel-averaged pressure (Shepard) of the surface impulse gives back a uniform pressure to
+/// round-off everywhere, free surfaces and corners included, and a linear one exactly at interior
+/// particles of a regular lattice (symmetric support), while a pressure that alternates from one
+/// particle to the next (the pattern of a stair-stepped contact) is flattened to within 15 % of
+/// its mean in the interior.
+#[test]
+fn kernel_averaged_pressure_keeps_uniform_and_linear_fields_and_flattens_an_alternating_one() {
+    use coldspray::sph::neighbours::{Neighbours, PairKernel};
+    use coldspray::sph::terms::smoothed_pressure;
+    let dp = 1e-6;
+    let k = CubicSpline::new(1.3 * dp);
+    let (nx, ny) = (15, 12);
+    let x: Vec<Vec2> = (0..ny).flat_map(|j| (0..nx).map(move |i| Vec2::new(i as f64 * dp, j as f64 * dp))).collect();
+    let nbrs = Neighbours::build(&x, &vec![0u32; x.len()], k.support());
+    let mut kern = PairKernel::default();
+    kern.compute(&nbrs.same, &x, &k);
+    let (m, rho) = (vec![2700.0 * dp * dp; x.len()], vec![2700.0; x.len()]);
+    let smooth = |p: &[f64]| {
+        let mut out = vec![0.0; p.len()];
+        smoothed_pressure::compute(&nbrs.same, &kern, p, &m, &rho, k.w(0.0), &mut out);
+        out
+    };
+    let uniform = smooth(&vec![2e9; x.len()]);
+    assert!(uniform.iter().all(|p| (p / 2e9 - 1.0).abs() < 1e-14), "uniform");
+    let interior = |i: usize| (3..nx - 3).contains(&(i % nx)) && (3..ny - 3).contains(&(i / nx));
+    let linear: Vec<f64> = x.iter().map(|x| 1e9 + 3e14 * x.x - 1e14 * x.y).collect();
+    for (i, p) in smooth(&linear).iter().enumerate().filter(|(i, _)| interior(*i)) {
+        assert!((p / linear[i] - 1.0).abs() < 1e-12, "linear at {i}: {p} against {}", linear[i]);
+    }
+    let alternating: Vec<f64> = (0..x.len()).map(|i| if (i % nx + i / nx) % 2 == 0 { 3e9 } else { 0.0 }).collect();
+    for (i, p) in smooth(&alternating).iter().enumerate().filter(|(i, _)| interior(*i)) {
+        assert!((p / 1.5e9 - 1.0).abs() < 0.15, "alternating at {i}: {p}");
+    }
+}
