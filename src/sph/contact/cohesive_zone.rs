@@ -28,8 +28,8 @@
 //! nothing, so its openings are not tracked and cannot break it; while its pair touches it is
 //! re-anchored to the pair's current geometry, and its strength rises along the activation ramp
 //! of the pair's measure (plastic strain, temperature, pressure, the pressure impulse the bond
-//! has taken while touching, or the mean surface impulse its two particles have taken while
-//! touching the other body), so a weld is measured from where and when it is made. See
+//! has taken while touching, or the mean surface impulse its two particles have taken while at
+//! the interface), so a weld is measured from where and when it is made. See
 //! [`Bonds::activate`].
 //!
 //! The seed's kernel-scale reading (`reach = "kernel"`, an upper bound of it). The seed lets the
@@ -152,7 +152,7 @@ pub struct Bonds {
     reach: Reach,
     kernel_support_m: f64,
     pub counts: BondCounts,
-    /// Pressure impulse each particle has taken while touching the other body (Pa·s; what the
+    /// Pressure impulse each particle has taken while at the interface (Pa·s; what the
     /// `surface_impulse` measure reads; kept under `pressure_impulse` too, for output; empty
     /// under the other measures).
     pub surface_impulse_pa_s: Vec<f64>,
@@ -462,11 +462,13 @@ impl Bonds {
     /// activation is an impulse): every particle at the interface now, a particle of another
     /// body within `CONTACT_RANGE` times their mean lattice spacing (`spacing_m`; `cross` the
     /// cross-body pairs), adds max(p_i − p_f, 0) `dt_s` of `p` (Pa; the kernel-averaged pressure
-    /// in a simulation), once however many partners it has. The range is the contact's, not the
-    /// touching distance of bond formation: the surface of a lattice-cut sphere is stair-stepped,
-    /// and where the penalty holds the lowest steps at one spacing the particles between them sit
-    /// a little farther (measured at 28 cells, 400 m/s: touching particles took 2–6 Pa·s, those
-    /// between them 0.1), though they are pressed as much; the next layer lies two spacings away.
+    /// in a simulation), once however many partners it has. The range is the contact's (the one
+    /// the observables' contact length counts; the next layer lies two spacings away), not the
+    /// touching distance of bond formation, so that every surface point of the contact counts,
+    /// not only those the penalty holds at one spacing. On the square lattice this did not remove
+    /// the alternation of the impulse along the interface (36 cells, 400 m/s: 6.1, 0.7, 1.9,
+    /// 4.9 Pa·s on neighbouring particles): that comes from the staircase of a lattice-cut
+    /// sphere, which a disc on rings (`scene::geometry::disc_shells`) does not have.
     pub fn add_surface_impulse(&mut self, cross: &PairList, x: &[Vec2], spacing_m: &[f64], p: &[f64], dt_s: f64) {
         let Some(a) = self.activation.filter(|a| a.measure.is_cumulative()) else { return };
         let floor = a.pressure_floor_pa.unwrap_or(0.0);

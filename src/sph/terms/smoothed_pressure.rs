@@ -11,9 +11,13 @@
 //! 400 m/s, 8 ns after first contact): touching surface particles at r = 3.6, 5.5, 7.3 µm carried
 //! 2.2, 2.4, 3.7 GPa and those between them, at 4.5 and 6.5 µm, 0.03 and −0.14 GPa; the impulse
 //! a point takes then depends on which step of the staircase it sits on, which changes with the
-//! resolution. The average over the kernel support (2h) removes that lattice-scale pattern and
-//! tends to the continuum pressure as h → 0. Active only under that activation measure, once per
-//! step, with the kernel values and pressures of the step's last rate evaluation.
+//! resolution. The average over the kernel support (2h) flattens the particle-to-particle part
+//! of such a pattern (a checkerboard to within 15 % of its mean, tested) and tends to the
+//! continuum pressure as h → 0; it does not remove the part on the scale of the steps, which are
+//! wider than the kernel (the first is about √(R Δp) wide: 4 Δp at 36 cells), so the studies that
+//! gate on the surface impulse lay the sphere on rings (`scene::geometry::disc_shells`). Active
+//! only under that activation measure, once per step, with the kernel values and pressures of the
+//! step's last rate evaluation.
 
 use crate::sph::neighbours::{PairKernel, PairList};
 use rayon::prelude::*;
