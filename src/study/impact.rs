@@ -32,7 +32,7 @@
 
 use super::observables::{self, PARTICLE, SUBSTRATE};
 use crate::sph::contact::cohesive_zone::BondCounts;
-use crate::sph::contact::{CONTACT_RANGE, contact_distance};
+use crate::sph::contact::{contact_distance, in_contact_range};
 use crate::sph::diagnostics::{self, Energy};
 use crate::sph::{Plan, Simulation, SimulationError};
 use serde::{Deserialize, Serialize};
@@ -146,7 +146,7 @@ impl Surface {
                 let r = (p.state.x[i] - p.state.x[j]).norm();
                 seen.interacting |= crate::sph::contact::touching(r, spacing(i), spacing(j));
                 self.closest[i] = self.closest[i].min(r);
-                if r <= CONTACT_RANGE * contact_distance(sim, i, j) {
+                if in_contact_range(r, contact_distance(sim, i, j)) {
                     self.ever[i] = true;
                     seen.touching = true;
                 }

@@ -205,11 +205,11 @@ pub fn bar(sim: &Simulation) -> Option<Bar> {
 /// Whether particle i of the particle body is now in contact with the substrate (a cross-body
 /// pair within `CONTACT_RANGE` of its spacing).
 fn in_contact(sim: &Simulation, i: usize) -> bool {
-    use crate::sph::contact::{CONTACT_RANGE, contact_distance};
+    use crate::sph::contact::{contact_distance, in_contact_range};
     let (p, list) = (&sim.particles, &sim.neighbours.cross);
     list.range(i).any(|k| {
         let j = list.j[k] as usize;
-        (p.state.x[i] - p.state.x[j]).norm() <= CONTACT_RANGE * contact_distance(sim, i, j)
+        in_contact_range((p.state.x[i] - p.state.x[j]).norm(), contact_distance(sim, i, j))
     })
 }
 

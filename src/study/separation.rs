@@ -52,7 +52,7 @@
 use super::observables::{self, PARTICLE};
 use crate::sph::Simulation;
 use crate::sph::contact::cohesive_zone::Fields;
-use crate::sph::contact::{CONTACT_RANGE, Ring, contact_distance};
+use crate::sph::contact::{Ring, contact_distance, in_contact_range};
 use serde::{Deserialize, Serialize};
 
 /// Steps between two checks of the judgement.
@@ -159,7 +159,7 @@ impl Tracker {
         let near = p.bodies[PARTICLE].range.clone().filter(|&i| keep[i]).any(|i| {
             list.range(i).any(|k| {
                 let j = list.j[k] as usize;
-                (p.state.x[i] - p.state.x[j]).norm() <= CONTACT_RANGE * contact_distance(sim, i, j)
+                in_contact_range((p.state.x[i] - p.state.x[j]).norm(), contact_distance(sim, i, j))
             })
         });
         let (capacity, intact) = match (&sim.bonds, sim.plan.contact.and_then(|c| c.cohesive_zone)) {

@@ -462,9 +462,10 @@ impl Bonds {
     /// activation is an impulse): every particle at the interface now, a particle of another
     /// body within `CONTACT_RANGE` times their mean lattice spacing (`spacing_m`; `cross` the
     /// cross-body pairs), adds max(p_i − p_f, 0) `dt_s` of `p` (Pa; the kernel-averaged pressure
-    /// in a simulation), once however many partners it has. The range is the contact's (the one
-    /// the observables' contact length counts; the next layer lies two spacings away), not the
-    /// touching distance of bond formation, so that every surface point of the contact counts,
+    /// in a simulation), once however many partners it has. The range is the contact's
+    /// ([`super::in_contact_range`], as the observables' contact length, but over the lattice
+    /// spacing that bond formation uses; the next layer lies two spacings away), not the touching
+    /// distance of bond formation, so that every surface point of the contact counts,
     /// not only those the penalty holds at one spacing. On the square lattice this did not remove
     /// the alternation of the impulse along the interface (36 cells, 400 m/s: 6.1, 0.7, 1.9,
     /// 4.9 Pa·s on neighbouring particles): that comes from the staircase of a lattice-cut
@@ -475,7 +476,7 @@ impl Bonds {
         for (i, impulse) in self.surface_impulse_pa_s.iter_mut().enumerate() {
             let at_interface = cross.range(i).any(|k| {
                 let j = cross.j[k] as usize;
-                (x[i] - x[j]).norm() <= super::CONTACT_RANGE * 0.5 * (spacing_m[i] + spacing_m[j])
+                super::in_contact_range((x[i] - x[j]).norm(), 0.5 * (spacing_m[i] + spacing_m[j]))
             });
             if at_interface {
                 *impulse += (p[i] - floor).max(0.0) * dt_s;

@@ -44,6 +44,14 @@ pub mod wall;
 /// next layer lies two spacings away or more.
 pub const CONTACT_RANGE: f64 = 1.5;
 
+/// Whether a cross-body pair at distance `r` (m) lies within the contact range of its spacing
+/// `d_ij` (m): r ≤ `CONTACT_RANGE` · d_ij. The observables and the judgement pass the current
+/// spacing ([`contact_distance`]), the surface impulse the lattice spacing.
+#[inline]
+pub fn in_contact_range(r: f64, d_ij: f64) -> bool {
+    r <= CONTACT_RANGE * d_ij
+}
+
 /// Two particles of different bodies touch when r_ij ≤ TOUCHING · d_ij, d_ij their mean lattice
 /// spacing (the range of the penalty), with room for the round-off of lattices laid exactly one
 /// spacing apart. Bonds form, heat crosses and the bodies count as interacting only then.
