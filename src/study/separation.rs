@@ -29,6 +29,13 @@
 //! momentum in and out as waves reflect there (with it subtracted, the normal velocity of a
 //! particle in free flight after its rebound moved by 20 % between the decision and the cap,
 //! 10 cells, 300 m/s, while in the lab frame it stays constant).
+//! In RZ the centre of mass of an axisymmetric piece moves along the axis only: the mass-weighted
+//! mean of the radial velocities is the rate at which the splat spreads (or recoils), a motion of
+//! the piece's material that moves its centre of mass nowhere and carries none of the energy
+//! that could separate the piece, so v̄ keeps only its axial component there. (Session 12, a
+//! 550 m/s impact at 20 cells without bonds: after the crush that mean radial velocity swings
+//! between −0.7 and +2.1 m/s; near the balance a held piece moves at less than v_s = 2 m/s, so
+//! counted in K_rel the swing alone is of the size of the piece's whole motion.)
 //!
 //! Why the contact range and not the kernel support 2h: in this solver no cross-body term reaches
 //! beyond the pair's spacing d_ij (the penalty, the contact viscosity, conduction and bond
@@ -51,6 +58,7 @@
 
 use super::observables::{self, PARTICLE};
 use crate::sph::Simulation;
+use crate::sph::plan::Geometry;
 use crate::sph::contact::cohesive_zone::Fields;
 use crate::sph::contact::{Ring, contact_distance, in_contact_range};
 use serde::{Deserialize, Serialize};
@@ -151,8 +159,12 @@ impl Tracker {
             mass += p.m[i];
             momentum += p.state.v[i] * p.m[i];
         }
-        // The substrate's bottom is fixed, so the lab frame is its rest frame (see the header).
-        let v_rel = momentum / mass;
+        // The substrate's bottom is fixed, so the lab frame is its rest frame; in RZ the centre of
+        // mass moves along the axis only (see the header).
+        let mut v_rel = momentum / mass;
+        if sim.plan.geometry == Geometry::Axisymmetric {
+            v_rel.x = 0.0;
+        }
         let v_n = v_rel.y;
         let k_rel = 0.5 * mass * v_rel.norm_squared();
         let list = &sim.neighbours.cross;

@@ -106,3 +106,39 @@ fn an_undecided_run_is_bracketed_as_not_deposited_and_named() {
     assert!((v_max - 700.0).abs() <= 25.0, "v_max {v_max}");
     assert!(w.notes.iter().any(|n| n.contains("undecided") && n.contains("900.0")), "{:?}", w.notes);
 }
+
+/// K_rel is the kinetic energy of the attached piece's centre of mass. In RZ the centre of mass of
+/// an axisymmetric piece moves along the axis only, so a radial spreading field (v_r ∝ r, up to
+/// 40 m/s at the rim) adds nothing to it and an axial drift of 1.5 m/s gives ½ M (1.5 m/s)²; in
+/// plane strain a lateral drift is a motion of the centre of mass and counts.
+#[test]
+fn relative_kinetic_energy_is_the_centre_of_masss_and_radial_spreading_carries_none() {
+    use coldspray::sph::Simulation;
+    use coldspray::sph::tensor::Vec2;
+    use coldspray::study::observables::PARTICLE;
+    use coldspray::study::separation::Tracker;
+    let cases = [
+        ("studies/al-steel-window-rz.toml", Vec2::new(0.0, 1.5), 0.5 * 1.5 * 1.5),
+        ("studies/al-steel-window.toml", Vec2::new(1.0, 1.5), 0.5 * (1.0 + 1.5 * 1.5)),
+    ];
+    for (rel, drift, k_per_mass) in cases {
+        let s = study(rel, &["resolution.particles_per_diameter=8"]);
+        let mut sim = Simulation::new(s.plan_at_speed(300.0).unwrap());
+        let range = sim.particles.bodies[PARTICLE].range.clone();
+        let rim = range.clone().map(|i| sim.particles.state.x[i].x.abs()).fold(0.0, f64::max);
+        let mut mass = 0.0;
+        for i in range {
+            let p = &mut sim.particles;
+            let spreading = if rel.contains("-rz") { 40.0 * p.state.x[i].x / rim } else { 0.0 };
+            p.state.v[i] = drift + Vec2::new(spreading, 0.0);
+            mass += p.m[i];
+        }
+        let mut tracker = Tracker::new(&sim, s.criteria.separation, sim.time_s);
+        tracker.check(&sim);
+        let b = tracker.budget();
+        let expected = k_per_mass * mass;
+        eprintln!("{rel}: K_rel {} J(/m), expected {expected}", b.relative_kinetic_energy_j_per_m);
+        assert!((b.relative_kinetic_energy_j_per_m - expected).abs() <= 1e-9 * expected, "{rel}: {b:?}");
+        assert!((b.normal_velocity_m_per_s - 1.5).abs() < 1e-12, "{rel}: {b:?}");
+    }
+}
