@@ -350,7 +350,7 @@ pub fn window_page(
                 let unit = if study.plan.geometry == crate::sph::plan::Geometry::Axisymmetric { "J" } else { "J/m" };
                 let _ = writeln!(
                     s,
-                    "Deposition criterion: separation of the attached piece (see `study::separation`): rebounded when no bond holds it, nothing is in contact and it leaves faster than {} m/s; deposited when its kinetic energy is below the capacity of its intact bonds, at least {} of its contact is bonded and its velocity has reversed or decayed; undecided at {} × (D/v + D/c_L + δc/v_s) after contact. A_sim: work on bonds + capacity of the intact ones; R_sim: largest outward kinetic energy ({unit}).\n",
+                    "Deposition criterion: separation of the attached piece (see `study::separation`): rebounded when no bond holds it, nothing is in contact and it leaves faster than {} m/s; deposited when its kinetic energy is below the capacity of its intact bonds, at least {} of its contact is bonded and its velocity has reversed or decayed; detached (not deposited) when no bond has held it and it has not left for D/v + 2 D/c_L; undecided at {} × (D/v + D/c_L + δc/v_s) after contact. A_sim: work on bonds + capacity of the intact ones; R_sim: largest outward kinetic energy ({unit}).\n",
                     c.separation.speed_m_per_s, c.separation.min_bonded_fraction, c.separation.cap_factor,
                 );
                 let _ = writeln!(

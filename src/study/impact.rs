@@ -47,6 +47,9 @@ pub use crate::scene::study::{Criteria, Judgement};
 pub enum Outcome {
     Deposited,
     Rebounded,
+    /// Separation judgement only: no bond holds the piece and it does not leave (it lies on the
+    /// substrate unbonded, see `study::separation`); not deposited.
+    Detached,
     /// Separation judgement only: neither decided by the cap.
     Undecided,
 }
@@ -57,6 +60,7 @@ impl Outcome {
         match self {
             Outcome::Deposited => "deposited",
             Outcome::Rebounded => "rebounded",
+            Outcome::Detached => "detached",
             Outcome::Undecided => "undecided",
         }
     }
@@ -426,6 +430,7 @@ impl Judging {
             Judgement::Separation => match verdict {
                 Verdict::Rebounded => Outcome::Rebounded,
                 Verdict::Deposited => Outcome::Deposited,
+                Verdict::Detached => Outcome::Detached,
                 Verdict::Undecided | Verdict::Open => Outcome::Undecided,
             },
         };

@@ -20,6 +20,11 @@
 //!            piece, of unchanged mass, moved away faster than v_s and the bonds pulled it back to
 //!            v_n ≤ −v_s) or
 //!            decayed (v_n ≤ v_s without a break for t_i);
+//! detached  when, from t_i after contact on, the piece has had no intact bond and has not left
+//!            (v_n ≤ v_s) for t_i: nothing holds it and nothing drives it away, so nothing that
+//!            acts can change that (the penalty only pushes; a dormant bond of a gated zone
+//!            gains strength only while its measure grows, which a piece at rest on its
+//!            interface does not make it do); not deposited;
 //! at the cap t_cap = k (D/v + D/c_L + δc/v_s) after contact: rebounded as above, deposited when
 //!            K_rel < C, f_b ≥ f_min and v_n ≤ v_s now, undecided otherwise;
 //! t_i = D/v + 2 D/c_L  (the crush time of the particle plus an elastic round trip across it)
@@ -58,9 +63,9 @@
 
 use super::observables::{self, PARTICLE};
 use crate::sph::Simulation;
-use crate::sph::plan::Geometry;
 use crate::sph::contact::cohesive_zone::Fields;
 use crate::sph::contact::{Ring, contact_distance, in_contact_range};
+use crate::sph::plan::Geometry;
 use serde::{Deserialize, Serialize};
 
 /// Steps between two checks of the judgement.
@@ -108,6 +113,8 @@ pub struct Budget {
 pub enum Verdict {
     Rebounded,
     Deposited,
+    /// No intact bond and not leaving for the hold t_i (see the module header).
+    Detached,
     /// Past the cap without a decision.
     Undecided,
     /// Not yet decided: keep running.
@@ -125,6 +132,9 @@ pub struct Tracker {
     /// The piece's mass when it started to move away faster than v_s (since it was last pulled
     /// back); `None` while it is not leaving.
     leaving_mass: Option<f64>,
+    /// Since when the piece has had no intact bond without leaving (after t_i); `None` otherwise.
+    #[serde(default)]
+    unbonded_since_s: Option<f64>,
     budget: Budget,
 }
 
@@ -145,6 +155,7 @@ impl Tracker {
             cap_s,
             candidate_since_s: None,
             leaving_mass: None,
+            unbonded_since_s: None,
             budget: Budget { hold_s, cap_s, ..Default::default() },
         }
     }
@@ -231,6 +242,12 @@ impl Tracker {
         if held && (reversed || decayed || (at_cap && v_n <= s.speed_m_per_s)) {
             b.decided_after_contact_s = Some(since_contact);
             return Verdict::Deposited;
+        }
+        let unbonded = settled && intact == 0 && v_n <= s.speed_m_per_s;
+        self.unbonded_since_s = if unbonded { self.unbonded_since_s.or(Some(sim.time_s)) } else { None };
+        if self.unbonded_since_s.is_some_and(|t0| sim.time_s - t0 >= self.hold_s) {
+            b.decided_after_contact_s = Some(since_contact);
+            return Verdict::Detached;
         }
         if at_cap {
             b.decided_after_contact_s = None;

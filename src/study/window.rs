@@ -167,6 +167,14 @@ pub fn search<E>(
         .filter(|r| r.outcome == Outcome::Undecided)
         .map(|r| format!("{:.1}", r.speed_m_per_s))
         .collect();
+    let detached: Vec<String> = evaluations
+        .iter()
+        .filter(|r| r.outcome == Outcome::Detached)
+        .map(|r| format!("{:.1}", r.speed_m_per_s))
+        .collect();
+    if !detached.is_empty() {
+        notes.push(format!("detached (no bond left and not leaving: not deposited): {} m/s", detached.join(", ")));
+    }
     if !undecided.is_empty() {
         notes.push(format!(
             "undecided at the decision cap (counted as not deposited when bracketing): {} m/s",
@@ -199,14 +207,14 @@ pub fn margin(r: &ImpactResult) -> f64 {
         let (a, rebound) = (b.adhesion_energy_j_per_m, b.rebound_energy_j_per_m);
         let m = if a + rebound > 0.0 { (rebound - a) / (rebound + a) } else { 0.0 };
         return match r.outcome {
-            Outcome::Rebounded => m.max(0.0),
+            Outcome::Rebounded | Outcome::Detached => m.max(0.0),
             Outcome::Deposited => m.min(0.0),
             Outcome::Undecided => m,
         };
     }
     let m = r.rebound_distance_m / r.rebound_threshold_m - 1.0;
     match r.outcome {
-        Outcome::Rebounded | Outcome::Undecided => m,
+        Outcome::Rebounded | Outcome::Detached | Outcome::Undecided => m,
         Outcome::Deposited => m.min(0.0) - r.bonded_length_m / (4.0 * r.rebound_threshold_m),
     }
 }
@@ -241,10 +249,12 @@ impl Window {
                 missing_margin: margin(best),
             };
         }
-        // The zero of the margin between the closest runs of opposite outcome either side of `v`.
-        let crossing = |v: f64, below: Outcome| -> f64 {
-            let lo = e.iter().filter(|r| r.speed_m_per_s < v && r.outcome == below).next_back();
-            let hi = e.iter().find(|r| r.speed_m_per_s > v && r.outcome != below);
+        // The zero of the margin between the closest runs of opposite outcome either side of `v`
+        // (deposited or not, as the bracketing counts them).
+        let deposits = |r: &ImpactResult| r.outcome == Outcome::Deposited;
+        let crossing = |v: f64, below_deposits: bool| -> f64 {
+            let lo = e.iter().filter(|r| r.speed_m_per_s < v && deposits(r) == below_deposits).next_back();
+            let hi = e.iter().find(|r| r.speed_m_per_s > v && deposits(r) != below_deposits);
             match (lo, hi) {
                 (Some(lo), Some(hi)) => {
                     let (ml, mh) = (margin(lo), margin(hi));
@@ -255,8 +265,8 @@ impl Window {
             }
         };
         SmoothEnds {
-            v_cr_m_per_s: self.v_cr_m_per_s.map_or(self.settings.from_m_per_s, |v| crossing(v, Outcome::Rebounded)),
-            v_max_m_per_s: self.v_max_m_per_s.map_or(self.settings.to_m_per_s, |v| crossing(v, Outcome::Deposited)),
+            v_cr_m_per_s: self.v_cr_m_per_s.map_or(self.settings.from_m_per_s, |v| crossing(v, false)),
+            v_max_m_per_s: self.v_max_m_per_s.map_or(self.settings.to_m_per_s, |v| crossing(v, true)),
             missing_margin: 0.0,
         }
     }

@@ -142,3 +142,37 @@ fn relative_kinetic_energy_is_the_centre_of_masss_and_radial_spreading_carries_n
         assert!((b.normal_velocity_m_per_s - 1.5).abs() < 1e-12, "{rel}: {b:?}");
     }
 }
+
+/// A piece with no bond that does not leave (here at rest in the lab frame but for 1 m/s upwards,
+/// below v_s = 2 m/s, nothing in contact) is decided `detached` once it has stayed so for the
+/// hold t_i after the impact, and not before; the same piece leaving at 3 m/s is a rebound.
+#[test]
+fn a_piece_that_nothing_holds_and_that_does_not_leave_is_detached_after_the_hold() {
+    use coldspray::sph::Simulation;
+    use coldspray::sph::tensor::Vec2;
+    use coldspray::study::observables::PARTICLE;
+    use coldspray::study::separation::{Tracker, Verdict};
+    let s = study("studies/al-steel-window-rz.toml", &["resolution.particles_per_diameter=8"]);
+    let at = |speed: f64| {
+        let mut sim = Simulation::new(s.plan_at_speed(300.0).unwrap());
+        for i in sim.particles.bodies[PARTICLE].range.clone() {
+            sim.particles.state.v[i] = Vec2::new(0.0, speed);
+        }
+        sim
+    };
+    let mut sim = at(1.0);
+    let probe = Tracker::new(&sim, s.criteria.separation, sim.time_s);
+    let hold = probe.budget().hold_s;
+    let t0 = sim.time_s;
+    // First contact one hold ago: the impact itself is over.
+    let mut tracker = Tracker::new(&sim, s.criteria.separation, t0 - hold);
+    assert_eq!(tracker.check(&sim), Verdict::Open);
+    sim.time_s = t0 + 0.5 * hold;
+    assert_eq!(tracker.check(&sim), Verdict::Open);
+    sim.time_s = t0 + hold;
+    assert_eq!(tracker.check(&sim), Verdict::Detached);
+    assert!(tracker.budget().decided_after_contact_s.unwrap() < tracker.cap_s());
+    let leaving = at(3.0);
+    let mut tracker = Tracker::new(&leaving, s.criteria.separation, leaving.time_s - hold);
+    assert_eq!(tracker.check(&leaving), Verdict::Rebounded);
+}
