@@ -162,24 +162,16 @@ pub fn search<E>(
     let [cr_runs, max_runs] = runs;
     let mut evaluations: Vec<ImpactResult> = scan.into_iter().chain(cr_runs).chain(max_runs).collect();
     evaluations.sort_by(|a, b| a.speed_m_per_s.total_cmp(&b.speed_m_per_s));
-    let undecided: Vec<String> = evaluations
-        .iter()
-        .filter(|r| r.outcome == Outcome::Undecided)
-        .map(|r| format!("{:.1}", r.speed_m_per_s))
-        .collect();
-    let detached: Vec<String> = evaluations
-        .iter()
-        .filter(|r| r.outcome == Outcome::Detached)
-        .map(|r| format!("{:.1}", r.speed_m_per_s))
-        .collect();
-    if !detached.is_empty() {
-        notes.push(format!("detached (no bond left and not leaving: not deposited): {} m/s", detached.join(", ")));
-    }
-    if !undecided.is_empty() {
-        notes.push(format!(
-            "undecided at the decision cap (counted as not deposited when bracketing): {} m/s",
-            undecided.join(", ")
-        ));
+    // Runs that did not end as a deposit or a rebound, named in the notes.
+    for (outcome, what) in [
+        (Outcome::Detached, "detached (no bond left and not leaving: not deposited)"),
+        (Outcome::Undecided, "undecided at the decision cap (counted as not deposited when bracketing)"),
+    ] {
+        let speeds: Vec<String> =
+            evaluations.iter().filter(|r| r.outcome == outcome).map(|r| format!("{:.1}", r.speed_m_per_s)).collect();
+        if !speeds.is_empty() {
+            notes.push(format!("{what}: {} m/s", speeds.join(", ")));
+        }
     }
     Ok(Window {
         v_cr_m_per_s: v_cr,
