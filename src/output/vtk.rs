@@ -16,7 +16,8 @@
 //! `temperature_k` (thermal runs only), with a cohesive zone `bond_strength` (the largest
 //! strength among a particle's unbroken bonds, 0..1) and, under an impulse activation,
 //! `pair_impulse_max_pa_s` (the largest pair impulse among them) and `surface_impulse_pa_s` (the
-//! particle's own), `specific_internal_energy_j_per_kg`, `body_id`, `fixed` (all Float64).
+//! particle's own: of its kernel-averaged pressure, or of its contact traction under
+//! `contact_impulse`), `specific_internal_energy_j_per_kg`, `body_id`, `fixed` (all Float64).
 
 use crate::sph::Simulation;
 use std::io::{self, BufWriter, Write};

@@ -187,6 +187,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             plan::ActivationMeasure::Pressure => ("pressure", " Pa", 1e12),
             plan::ActivationMeasure::PressureImpulse => ("pressure_impulse", " Pa·s", 1e6),
             plan::ActivationMeasure::SurfaceImpulse => ("surface_impulse", " Pa·s", 1e6),
+            plan::ActivationMeasure::ContactImpulse => ("contact_impulse", " Pa·s", 1e6),
         };
         let floor_field = "contact.cohesive_zone.activation.pressure_floor_pa";
         match (a.measure, a.pressure_floor_pa) {
@@ -197,7 +198,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                 return Err(invalid(
                     floor_field,
                     format!(
-                        "only measure = \"pressure_impulse\" or \"surface_impulse\" has a floor, not \"{measure}\""
+                        "only measure = \"pressure_impulse\", \"surface_impulse\" or \"contact_impulse\" has a floor, not \"{measure}\""
                     ),
                 ));
             }

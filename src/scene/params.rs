@@ -327,7 +327,7 @@ pub static PARAMS: &[Param] = &[
         unit: "Pa",
         min: 0.0,
         max: 1e12,
-        description: "impulse activations only (pressure_impulse, surface_impulse): the pressure floor above which contact pressure adds to the impulse (default 0)",
+        description: "impulse activations only (pressure_impulse, surface_impulse, contact_impulse): the pressure floor above which contact pressure or traction adds to the impulse (default 0)",
         get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).and_then(|a| a.pressure_floor_pa),
         set: |s, v| {
             s.contact

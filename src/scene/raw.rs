@@ -260,14 +260,16 @@ pub struct CohesiveZone {
 #[serde(deny_unknown_fields)]
 pub struct Activation {
     /// `plastic_strain` (1), `temperature` (K, needs `[thermal]`), `pressure` (Pa),
-    /// `pressure_impulse` (Pa·s, per pair) or `surface_impulse` (Pa·s, per particle).
+    /// `pressure_impulse` (Pa·s, per pair), `surface_impulse` (Pa·s, per particle, of the
+    /// kernel-averaged pressure) or `contact_impulse` (Pa·s, per particle, of the contact's
+    /// normal traction).
     pub measure: crate::sph::plan::ActivationMeasure,
     /// Threshold of the measure at which bonds start to gain strength.
     pub threshold: f64,
     /// Width of the C¹ ramp from zero to full strength, in the measure's unit.
     pub ramp: f64,
-    /// `pressure_impulse` and `surface_impulse` only: the pressure floor p_f (Pa) above which
-    /// pressure adds to the impulse (default 0).
+    /// The impulse measures only: the pressure floor p_f (Pa) above which pressure (or traction)
+    /// adds to the impulse (default 0).
     pub pressure_floor_pa: Option<f64>,
 }
 

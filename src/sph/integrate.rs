@@ -424,7 +424,7 @@ impl Simulation {
                     &zone,
                     &self.saved.x,
                     &k.spacing_m,
-                    activation_measure(&zone, &self.saved, &self.particles.p),
+                    activation_measure(&zone, &self.saved, &self.particles.p, self.rates.interface_traction.as_deref()),
                     0.0,
                 );
             }
@@ -465,7 +465,8 @@ impl Simulation {
             bonds.commit(&zone, &self.particles.state.x);
             let (state, p) = (&self.particles.state, &self.particles.p);
             let smoothed = surface_pressure(&zone, &self.ws, &self.neighbours, &self.kernel, &self.particles);
-            let measure = smoothed.as_deref().or(activation_measure(&zone, state, p));
+            let traction = self.rates.interface_traction.as_deref();
+            let measure = smoothed.as_deref().or(activation_measure(&zone, state, p, traction));
             if let Some(m) = measure {
                 bonds.add_surface_impulse(&self.neighbours.cross, &state.x, &k.spacing_m, m, dt);
             }
@@ -1021,11 +1022,18 @@ fn surface_pressure(
 }
 
 /// The per-particle field a cohesive zone's activation criterion reads (`None` without one):
-/// a field of `state`, or the pressure `p` of the last evaluation.
-fn activation_measure<'a>(zone: &CohesiveZone, state: &'a State, p: &'a [f64]) -> Option<&'a [f64]> {
+/// a field of `state`, the pressure `p` or the contact's nominal traction `traction` of the last
+/// evaluation.
+fn activation_measure<'a>(
+    zone: &CohesiveZone,
+    state: &'a State,
+    p: &'a [f64],
+    traction: Option<&'a [f64]>,
+) -> Option<&'a [f64]> {
     match zone.activation?.measure {
         ActivationMeasure::PlasticStrain => state.eps_p.as_deref(),
         ActivationMeasure::Temperature => state.temperature.as_deref(),
         ActivationMeasure::Pressure | ActivationMeasure::PressureImpulse | ActivationMeasure::SurfaceImpulse => Some(p),
+        ActivationMeasure::ContactImpulse => traction,
     }
 }

@@ -47,6 +47,11 @@ pub struct Rates {
     pub tensile_power: Option<Vec<f64>>,
     /// Viscous heating by contact pairs alone per particle (W/kg); present with contact.
     pub interface_heating: Option<Vec<f64>>,
+    /// Nominal normal traction of the contact on each particle, |F_i| / (Δp_i L_i) (Pa; see
+    /// `contact::accumulate`); present with contact (made on the first contact pass where a
+    /// checkpoint written before it existed lacks it).
+    #[serde(default)]
+    pub interface_traction: Option<Vec<f64>>,
     /// Power of the cohesive bond forces, all bonds together (W/m).
     pub bond_power: f64,
     /// Volumetric strain rate tr ε̇ per particle (1/s; the hoop strain rate included in RZ), for
@@ -158,6 +163,7 @@ impl Rates {
             av_heating: vec![0.0; n],
             interface_power: (plan.contact.is_some() || plan.wall.is_some()).then(|| vec![0.0; n]),
             interface_heating: (plan.contact.is_some() || plan.wall.is_some()).then(|| vec![0.0; n]),
+            interface_traction: plan.contact.is_some().then(|| vec![0.0; n]),
             tensile_power: plan.artificial_stress.map(|_| vec![0.0; n]),
             bond_power: 0.0,
             volume_rate: vec![0.0; n],
@@ -329,12 +335,14 @@ pub fn evaluate(
             c: &particles.c,
             ring,
         };
+        let n = state.x.len();
         let out = contact::Rates {
             dv_dt: &mut rates.dv_dt,
             de_dt: &mut rates.de_dt,
             av_heating: &mut rates.av_heating,
             interface_power: power,
             interface_heating: heating,
+            interface_traction: rates.interface_traction.get_or_insert_with(|| vec![0.0; n]),
         };
         match plan.artificial_viscosity.filter(|_| contact_plan.viscosity) {
             Some(av) => contact::accumulate(

@@ -205,13 +205,30 @@ pub enum ActivationMeasure {
     /// spacing there while a point's does not; a bond made with a new partner starts from what
     /// both points have already taken. Same floor as the pressure impulse.
     SurfaceImpulse,
+    /// Contact impulse (Pa·s): each particle's impulse I_i = ∫ max(t_i − p_f, 0) dt of the
+    /// nominal normal traction the interface carries on it, t_i = |F_i| / (Δp_i L_i), F_i the sum
+    /// of the contact's pair forces on i (penalty and contact viscosity; N per metre in plane
+    /// strain, N in RZ), Δp_i its lattice spacing and L_i its ring length (2π r_i in RZ, 1 in
+    /// plane strain), taken while it is at the interface as the surface impulse is, the bond
+    /// reading the mean of its two particles' impulses. The surface impulse reads the EOS
+    /// pressure, which is the normal traction only where the deviatoric stress is small: in the
+    /// soft particle it nearly is, in the stiff substrate it is not (its pressure under the contact
+    /// falls with resolution, studies/README.md, session 12), so the two sides of a bond read
+    /// different numbers. The traction is the interface's own (the pair forces are equal and
+    /// opposite, so both sides carry it), and with no floor Σ_i I_i Δp_i L_i over a body is the
+    /// time integral of |F_i| summed over its particles: the momentum the contact has moved into
+    /// that body where the forces are normal to it. Same floor as the pressure impulse.
+    ContactImpulse,
 }
 
 impl ActivationMeasure {
     /// Whether the measure is accumulated over the contact history (per bond or per particle)
     /// rather than read from the particles' fields now.
     pub fn is_cumulative(self) -> bool {
-        matches!(self, ActivationMeasure::PressureImpulse | ActivationMeasure::SurfaceImpulse)
+        matches!(
+            self,
+            ActivationMeasure::PressureImpulse | ActivationMeasure::SurfaceImpulse | ActivationMeasure::ContactImpulse
+        )
     }
 }
 

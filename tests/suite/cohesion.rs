@@ -377,6 +377,44 @@ fn surface_impulse_follows_a_point_that_slides_from_partner_to_partner() {
     assert!(strength(&pair, 2).unwrap() < 1e-9, "the pair impulse starts again with each partner");
 }
 
+/// The contact impulse is the momentum the contact moves, point by point: a copper block pressed
+/// at 10 m/s onto another (plane strain, facing particles one spacing apart, so every contact
+/// pair is vertical) takes Σ_i I_i Δp_i = Σ_steps Σ_i |F_i| Δt (no floor), which is the change of
+/// its vertical momentum, because its own pair forces cancel and the integrator moves it with the
+/// same half-step rates the impulse reads. Tolerance 1e-6 of the change: its own forces cancel
+/// to round-off only (each pair is summed from both ends), and the Poisson spreading tilts the
+/// pairs by less than 1e-3 rad, which |F| counts as (1 + θ²/2) times F_y. The substrate's points
+/// take the same sum (the pair forces are equal and opposite), and no bond gains strength below
+/// the threshold.
+#[test]
+fn the_contact_impulse_over_a_pressed_face_is_the_momentum_it_took() {
+    let dp = 1e-6;
+    let activation =
+        Activation { measure: ActivationMeasure::ContactImpulse, threshold: 1e5, ramp: 1.0, pressure_floor_pa: None };
+    let zone = CohesiveZone { activation: Some(activation), ..ZONE };
+    let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
+    let plan = common::two_blocks("cu_ofhc", 20, 6, 8, 2, dp, Vec2::new(0.0, -10.0), contact, 3e-9);
+    let mut sim = Simulation::new(plan);
+    let (top, bottom) = (sim.particles.bodies[0].range.clone(), sim.particles.bodies[1].range.clone());
+    let momentum = |sim: &Simulation| top.clone().map(|i| sim.particles.m[i] * sim.particles.state.v[i].y).sum::<f64>();
+    let start = momentum(&sim);
+    while !sim.finished() {
+        sim.step().unwrap();
+    }
+    let change = momentum(&sim) - start;
+    let bonds = sim.bonds.as_ref().unwrap();
+    let taken = |r: std::ops::Range<usize>| r.map(|i| bonds.surface_impulse_pa_s[i] * dp).sum::<f64>();
+    let (upper, lower) = (taken(top.clone()), taken(bottom));
+    eprintln!(
+        "pressed face: Δp_y {change:.9e} N·s/m, Σ I Δp top {upper:.9e} (rel. {:.1e}), bottom {lower:.9e}",
+        upper / change - 1.0
+    );
+    assert!(change > 0.0, "the contact pushed the block back: {change:e}");
+    assert!((upper - change).abs() < 1e-6 * change, "top: Σ I Δp {upper:e} against Δp_y {change:e}");
+    assert!((lower - upper).abs() < 1e-6 * upper, "bottom {lower:e} against top {upper:e}");
+    assert!(bonds.bonds.iter().all(|b| b.strength == 0.0), "below the threshold nothing bonds");
+}
+
 /// A pressure floor on any measure but the pressure impulse is refused, naming the field.
 #[test]
 fn a_pressure_floor_belongs_to_the_pressure_impulse_only() {
@@ -396,6 +434,7 @@ fn a_pressure_floor_belongs_to_the_pressure_impulse_only() {
     assert!(err.contains("contact.cohesive_zone.activation.pressure_floor_pa"), "{err}");
     load("pressure_impulse").expect("the impulse measure takes a floor");
     load("surface_impulse").expect("the surface impulse takes a floor");
+    load("contact_impulse").expect("the contact impulse takes a floor");
 }
 
 /// An activation threshold out of its measure's range is refused, naming the field and the range

@@ -153,8 +153,9 @@ pub struct Bonds {
     kernel_support_m: f64,
     pub counts: BondCounts,
     /// Pressure impulse each particle has taken while at the interface (Pa·s; what the
-    /// `surface_impulse` measure reads; kept under `pressure_impulse` too, for output; empty
-    /// under the other measures).
+    /// `surface_impulse` measure reads, the impulse of the contact traction under
+    /// `contact_impulse`; kept under `pressure_impulse` too, for output; empty under the other
+    /// measures).
     pub surface_impulse_pa_s: Vec<f64>,
     /// Scratch of one stage: bonds carrying traction per particle, and each bond's traction over
     /// σ0 and direction.
@@ -427,7 +428,7 @@ impl Bonds {
     pub fn activate(&mut self, zone: &CohesiveZone, x: &[Vec2], spacing_m: &[f64], measure: Option<&[f64]>, dt_s: f64) {
         let (Some(a), Some(m)) = (self.activation, measure) else { return };
         let (cumulative, floor) = (a.measure.is_cumulative(), a.pressure_floor_pa.unwrap_or(0.0));
-        let surface = a.measure == ActivationMeasure::SurfaceImpulse;
+        let surface = matches!(a.measure, ActivationMeasure::SurfaceImpulse | ActivationMeasure::ContactImpulse);
         let points = &self.surface_impulse_pa_s;
         for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength < 1.0) {
             let (i, j) = (b.i as usize, b.j as usize);

@@ -169,6 +169,12 @@ pub struct Rates<'a> {
     pub interface_power: &'a mut [f64],
     /// The contact's viscous heating of particle i alone (W/kg; written, not added).
     pub interface_heating: &'a mut [f64],
+    /// Nominal normal traction on particle i, t_i = |F_i| / (Δp_i L_i) (Pa; written, not added):
+    /// F_i = m_i a_i^contact the sum of its contact pair forces (penalty and contact viscosity),
+    /// Δp_i its lattice spacing, L_i its own ring length (2π r_i in RZ, 1 in plane strain). The
+    /// pair forces act along the pair axes and push only, so this is the normal load per lattice
+    /// area of the surface; what the `contact_impulse` activation adds up.
+    pub interface_traction: &'a mut [f64],
 }
 
 /// Add the contact rates of every particle.
@@ -186,8 +192,9 @@ pub fn accumulate<V: PairViscosity>(
         .zip(out.av_heating.par_iter_mut())
         .zip(out.interface_power.par_iter_mut())
         .zip(out.interface_heating.par_iter_mut())
+        .zip(out.interface_traction.par_iter_mut())
         .enumerate()
-        .for_each(|(i, ((((dv, de), heat), power), own_heat))| {
+        .for_each(|(i, (((((dv, de), heat), power), own_heat), traction))| {
             let (mut force, mut acc, mut av) = (Vec2::zeros(), Vec2::zeros(), 0.0);
             for n in list.range(i) {
                 let j = list.j[n] as usize;
@@ -213,6 +220,7 @@ pub fn accumulate<V: PairViscosity>(
             *heat += av;
             *power = f.m[i] * a.dot(&f.v[i]);
             *own_heat = av;
+            *traction = f.m[i] * a.norm() / (k.spacing_m[i] * f.ring.length(&f.x[i], &f.x[i]));
         });
 }
 
