@@ -164,6 +164,12 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             }
         }
     }
+    if scene.contact.cohesive_zone.as_ref().is_some_and(|c| c.thermal_softening) && scene.thermal.is_none() {
+        return Err(invalid(
+            "contact.cohesive_zone.thermal_softening",
+            "a cohesive traction that softens with temperature needs a [thermal] section".into(),
+        ));
+    }
     if let Some(a) = scene.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()) {
         let field = "contact.cohesive_zone.activation.measure";
         match a.measure {
@@ -388,6 +394,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                     pressure_floor_pa: a.pressure_floor_pa,
                 }),
                 reach: c.reach,
+                thermal_softening: c.thermal_softening,
             }),
         }),
         wall: scene.wall.as_ref().map(|_| plan::RigidWall { surface_y_m: 0.0 }),

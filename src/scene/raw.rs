@@ -253,6 +253,10 @@ pub struct CohesiveZone {
     /// `nearest` (default) or `kernel` (the seed's kernel-scale reading, an upper bound).
     #[serde(default)]
     pub reach: crate::sph::plan::Reach,
+    /// Soften the cohesive traction with the interface temperature by each side's Johnson–Cook
+    /// thermal factor (default false; needs `[thermal]`).
+    #[serde(default)]
+    pub thermal_softening: bool,
 }
 
 /// Activation criterion of the bonds (see `sph::plan::Activation`).

@@ -358,8 +358,16 @@ pub fn evaluate(
         counters.count("contact");
         counters.cross_pair_visits += nbrs.cross.len() as u64;
         if let (Some(zone), Some(bonds)) = (contact_plan.cohesive_zone, bonds) {
-            let bf =
-                cohesive_zone::Fields { x: &state.x, v: &state.v, m: &particles.m, mu: mass, rho: &state.rho, ring };
+            let softening = cohesive_zone::Softening::of(&zone, state.temperature.as_deref(), particles);
+            let bf = cohesive_zone::Fields {
+                x: &state.x,
+                v: &state.v,
+                m: &particles.m,
+                mu: mass,
+                rho: &state.rho,
+                ring,
+                softening,
+            };
             rates.bond_power = bonds.accumulate(&zone, &bf, secant, &mut rates.dv_dt, &particles.fixed);
             counters.count("cohesive_zone");
         }

@@ -145,6 +145,13 @@ pub struct CohesiveZone {
     /// (default) or, the seed's kernel-scale reading, every one within the kernel support.
     #[serde(skip_serializing_if = "Reach::is_nearest")]
     pub reach: Reach,
+    /// Whether the cohesive traction softens with the interface temperature as the bonded metal's
+    /// flow stress does (Dugdale's cohesive stress is the yield stress): each bond carries
+    /// σ0 min(1 − T_i*^m_i, 1 − T_j*^m_j), the Johnson–Cook thermal factor of each side's own
+    /// material at its temperature (1 on an elastic side), so a bond whose softer side is at its
+    /// melting point carries nothing. Needs `[thermal]`. See `contact::cohesive_zone`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub thermal_softening: bool,
 }
 
 /// Which cross-body pairs bond when a particle touches another body.

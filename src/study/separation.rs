@@ -63,7 +63,7 @@
 
 use super::observables::{self, PARTICLE};
 use crate::sph::Simulation;
-use crate::sph::contact::cohesive_zone::Fields;
+use crate::sph::contact::cohesive_zone::{Fields, Softening};
 use crate::sph::contact::{Ring, contact_distance, in_contact_range};
 use crate::sph::plan::Geometry;
 use serde::{Deserialize, Serialize};
@@ -196,6 +196,7 @@ impl Tracker {
                     mu: &mu,
                     rho: &p.state.rho,
                     ring: Ring::of(sim.plan.geometry),
+                    softening: Softening::of(&zone, p.state.temperature.as_deref(), p),
                 };
                 bonds.capacity(&zone, &fields, on_piece)
             }

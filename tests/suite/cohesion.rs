@@ -10,7 +10,7 @@ use coldspray::sph::{Simulation, diagnostics};
 use coldspray::study::observables;
 
 const ZONE: CohesiveZone =
-    CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0, activation: None, reach: Reach::Nearest };
+    CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0, activation: None, reach: Reach::Nearest, thermal_softening: false };
 
 /// Two particles one spacing apart, bonded; returns (positions, masses, densities, bonds).
 fn bonded_pair(dp: f64) -> (Vec<Vec2>, [f64; 2], [f64; 2], Bonds) {
@@ -38,7 +38,7 @@ fn drive(zone: &CohesiveZone, dp: f64, steps: &[Vec2]) -> (Vec<f64>, Bonds) {
         let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
         let power = bonds.accumulate(
             zone,
-            &Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre },
+            &Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre, softening: None },
             Some(&Secant { dt, x_start: &x_start }),
             &mut dv,
             &[false; 2],
@@ -147,6 +147,47 @@ fn pulling_bonded_blocks_apart_costs_sigma0_delta_c_length() {
     assert!((work - expected).abs() < 1e-2 * expected, "adhesion work {work:e}, expected {expected:e}");
 }
 
+/// The pull-apart above with the upper block hot and thermal softening on: each bond carries the
+/// traction of its weaker side, σ0 (1 − T*^m) of copper at the upper block's temperature, so the
+/// work is σ0 δc L (1 − T*^m) (1 %, as above; the pull is elastic, so no plastic heat changes the
+/// temperature, and conduction is off). At the melting point the bonds carry nothing: they open
+/// to δc and break having taken no work at all.
+#[test]
+fn a_hot_interface_softens_the_work_of_pulling_it_apart_by_the_thermal_factor() {
+    let dp = 1e-6;
+    let nx = 20;
+    let zone = CohesiveZone { thermal_softening: true, ..ZONE };
+    let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
+    for hot_k in [800.0, 1356.0] {
+        let mut plan = common::two_blocks("cu_ofhc", nx, 6, 8, 2, dp, Vec2::new(0.0, 5.0), contact, 20e-9);
+        plan.thermal = Some(coldspray::sph::plan::Thermal { taylor_quinney: 0.9, conduction: false });
+        // The upper block plastic (Johnson–Cook, whose thermal factor the bonds read), the lower
+        // one elastic (factor 1): the weaker side decides.
+        plan.bodies[0].material = common::material("cu_ofhc", false);
+        plan.bodies[0].initial_temperature_k = hot_k;
+        let coldspray::sph::material::Strength::JohnsonCook(jc) = plan.bodies[0].material.strength.clone() else {
+            panic!("copper is Johnson–Cook")
+        };
+        let factor = jc.thermal_factor(hot_k);
+        let mut sim = Simulation::new(plan);
+        while !sim.finished() {
+            sim.step().unwrap();
+        }
+        let bonds = sim.bonds.as_ref().unwrap();
+        assert_eq!(bonds.counts.formed, nx as u64, "one bond per facing pair");
+        assert_eq!(bonds.counts.active, 0, "all bonds broken at {hot_k} K");
+        let work = diagnostics::energy(&sim).adhesion_work_j_per_m;
+        let expected = factor * ZONE.sigma0_pa * ZONE.delta_c_m * nx as f64 * dp;
+        eprintln!("hot pull-apart at {hot_k} K: adhesion work {work:.4e} J/m, σ0 δc L g = {expected:.4e} J/m (g {factor:.4})");
+        if factor == 0.0 {
+            assert_eq!(work, 0.0, "a bond at the melting point takes no work");
+        } else {
+            assert!(factor < 0.7, "the test reads a factor well below 1: {factor}");
+            assert!((work - expected).abs() < 1e-2 * expected, "adhesion work {work:e}, expected {expected:e}");
+        }
+    }
+}
+
 /// A scene without `[contact.cohesive_zone]` has no bond state and runs no cohesive pass; with it,
 /// both exist.
 #[test]
@@ -228,7 +269,7 @@ impl GatedPair {
         let v: Vec<Vec2> = to.iter().zip(&self.x).map(|(b, a)| (b - a) / dt).collect();
         let mut dv = vec![Vec2::zeros(); 2];
         let x_mid: Vec<Vec2> = self.x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
-        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre };
+        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre, softening: None };
         let secant = Secant { dt, x_start: &self.x };
         self.work -= self.bonds.accumulate(&self.zone, &f, Some(&secant), &mut dv, &[false; 2]) * dt;
         self.x = to;
@@ -457,28 +498,40 @@ fn an_activation_threshold_out_of_its_measures_range_is_refused() {
     load("pressure", "2e9").expect("a pressure threshold of 2 GPa is in range");
 }
 
-/// A scene that gates bonds on temperature without tracking it is refused, naming the field.
-#[test]
-fn activation_by_temperature_needs_the_thermal_model() {
+/// The window study without its `[thermal]` section, loaded with `overrides`: the error.
+fn load_without_thermal(tag: &str, overrides: &[String]) -> String {
     let text = std::fs::read_to_string(common::root("studies/al-steel-window.toml")).unwrap();
     let text = text.replace("[thermal]\ntaylor_quinney = 0.9\nconduction = true\n", "");
     assert!(!text.contains("[thermal]"));
-    let path = std::env::temp_dir().join(format!("coldspray-activation-{}.toml", std::process::id()));
+    let path = std::env::temp_dir().join(format!("coldspray-{tag}-{}.toml", std::process::id()));
     std::fs::write(&path, text).unwrap();
-    let err = coldspray::scene::Study::load(
-        &path,
+    let err = coldspray::scene::Study::load(&path, overrides, &coldspray::scene::materials::default_data_dir())
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    std::fs::remove_file(&path).ok();
+    err
+}
+
+/// A scene that gates bonds on temperature without tracking it is refused, naming the field.
+#[test]
+fn activation_by_temperature_needs_the_thermal_model() {
+    let err = load_without_thermal(
+        "activation",
         &[
             "contact.cohesive_zone.activation.measure=\"temperature\"".into(),
             "contact.cohesive_zone.activation.threshold=500".into(),
             "contact.cohesive_zone.activation.ramp=50".into(),
         ],
-        &coldspray::scene::materials::default_data_dir(),
-    )
-    .map(|_| ())
-    .unwrap_err()
-    .to_string();
-    std::fs::remove_file(&path).ok();
+    );
     assert!(err.contains("contact.cohesive_zone.activation.measure") && err.contains("[thermal]"), "{err}");
+}
+
+/// So is a cohesive traction that softens with a temperature nothing tracks.
+#[test]
+fn thermal_softening_of_the_bonds_needs_the_thermal_model() {
+    let err = load_without_thermal("softening", &["contact.cohesive_zone.thermal_softening=true".into()]);
+    assert!(err.contains("contact.cohesive_zone.thermal_softening") && err.contains("[thermal]"), "{err}");
 }
 
 /// The seed's kernel-scale reading (`reach = "kernel"`), pulled off flat: the blocks of

@@ -41,6 +41,16 @@
 //! any normalised SPH sum of a traction σ0 over a flat interface gives σ0 per unit area again.
 //! Same law, history and secant work per bond, so it is energy-consistent like the default.
 //!
+//! Thermal softening (a plan's `thermal_softening`, off by default). Dugdale's cohesive stress is
+//! the yield stress of the metal ahead of the crack (Dugdale 1960), and a weld can carry no more
+//! tension than the metal on either side of it can. So the traction may soften as the flow stress
+//! of Johnson–Cook does: a bond carries σ0 g with g = min(1 − T_i*^m_i, 1 − T_j*^m_j), each side's
+//! thermal factor of its own material at its current temperature (1 on an elastic side), read at
+//! every stage. A bond at its softer side's melting point carries nothing, and regains strength
+//! as the interface cools; its opening history and δc do not change. The work done is the work of
+//! the softened force (the budget's `adhesion_work`), and the capacity of an intact bond is read
+//! at the current g.
+//!
 //! Force. The traction acts on each particle's share of the interface, its spacing √(m/ρ) per
 //! metre of depth, divided among its bonds that carry traction in this stage (closed bonds carry
 //! nothing and take no share); the pair force is the mean of the two sides' shares. In the
@@ -51,6 +61,8 @@
 //! is bounded so that no active bond opens by more than δc per step. The work done against bonds
 //! is kept in the energy budget (`adhesion_work`).
 
+use crate::sph::body::{Body, Particles};
+use crate::sph::material::Strength;
 use crate::sph::neighbours::PairList;
 use crate::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Reach};
 use crate::sph::tensor::Vec2;
@@ -187,6 +199,50 @@ pub struct Fields<'a> {
     pub rho: &'a [f64],
     /// Per metre of depth, or the pair's circumference in RZ (bond area 2π r̄ ℓ).
     pub ring: super::Ring,
+    /// The thermal softening of the traction (`CohesiveZone::thermal_softening`); `None`: off.
+    pub softening: Option<Softening<'a>>,
+}
+
+/// What the thermal softening of the cohesive traction reads: each particle's temperature and
+/// its body's material.
+pub struct Softening<'a> {
+    /// Temperature (K).
+    pub temperature: &'a [f64],
+    /// Body index of each particle.
+    pub body: &'a [u32],
+    pub bodies: &'a [Body],
+}
+
+impl<'a> Softening<'a> {
+    /// The softening `zone` asks for, at `temperature` (K per particle) on the bodies of
+    /// `particles`; `None` when it is off or no temperature is tracked.
+    pub fn of(zone: &CohesiveZone, temperature: Option<&'a [f64]>, particles: &'a Particles) -> Option<Self> {
+        temperature
+            .filter(|_| zone.thermal_softening)
+            .map(|t| Softening { temperature: t, body: &particles.body, bodies: &particles.bodies })
+    }
+
+    /// The Johnson–Cook thermal factor 1 − T*^m of particle `i`'s material at its temperature
+    /// (1 for an elastic body, 0 at and above its melting point).
+    fn side(&self, i: usize) -> f64 {
+        match &self.bodies[self.body[i] as usize].material.strength {
+            Strength::JohnsonCook(jc) => jc.thermal_factor(self.temperature[i]),
+            Strength::Elastic { .. } => 1.0,
+        }
+    }
+
+    /// The fraction of σ0 a bond between `i` and `j` can carry: that of its weaker side.
+    pub fn bond(&self, i: usize, j: usize) -> f64 {
+        self.side(i).min(self.side(j))
+    }
+}
+
+impl Fields<'_> {
+    /// The thermal factor of the bond (i, j) (1 without softening).
+    #[inline]
+    fn softening(&self, i: usize, j: usize) -> f64 {
+        self.softening.as_ref().map_or(1.0, |s| s.bond(i, j))
+    }
 }
 
 /// What the corrector stage needs to form the secant traction: the step and the start positions.
@@ -320,11 +376,12 @@ impl Bonds {
             let (i, j) = (b.i as usize, b.j as usize);
             let mut entry = (0.0, Vec2::zeros());
             if !b.broken {
+                let softening = f.softening(i, j);
                 let (eff, dir) = effective(b, zone, f.x[i] - f.x[j]);
                 entry = match secant {
                     None => (
                         if eff > 0.0 {
-                            b.strength * traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max)
+                            b.strength * softening * traction_over_sigma0(eff / zone.delta_c_m, b.lambda_max)
                         } else {
                             0.0
                         },
@@ -345,7 +402,7 @@ impl Bonds {
                         } else {
                             0.0
                         };
-                        (b.strength * fraction, dir)
+                        (b.strength * softening * fraction, dir)
                     }
                 };
                 if entry.0 > 0.0 {
@@ -504,6 +561,7 @@ impl Bonds {
                 let w = zone.sigma0_pa
                     * zone.delta_c_m
                     * b.strength
+                    * f.softening(i, j)
                     * rest
                     * 0.5
                     * (share_i + share_j)
