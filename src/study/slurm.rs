@@ -92,6 +92,35 @@ fn command(program: &str, args: &[&str]) -> Result<String, String> {
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
+/// Slurm's job states in which a job still has work ahead of it or is finishing it.
+const LIVE_STATES: [&str; 11] = [
+    "PENDING",
+    "RUNNING",
+    "REQUEUED",
+    "REQUEUE_HOLD",
+    "REQUEUE_FED",
+    "CONFIGURING",
+    "COMPLETING",
+    "SUSPENDED",
+    "RESIZING",
+    "SIGNALING",
+    "STAGE_OUT",
+];
+
+/// Whether the output of `scontrol show job -o JOB` (one line per task, `JobState=…` among its
+/// fields) has a task in a live state (pending, running, requeued, completing …). The controller
+/// keeps a finished or requeued task's record there for a while, so this reads a requeued task
+/// that `squeue` does not list at that moment as alive, and a finished one as not.
+pub fn any_task_live(scontrol_output: &str) -> bool {
+    scontrol_output.split_whitespace().filter_map(|w| w.strip_prefix("JobState=")).any(|s| LIVE_STATES.contains(&s))
+}
+
+/// Whether the controller holds a live task of `job` (see [`any_task_live`]); a job whose record
+/// is gone, or that `scontrol` cannot read, is not.
+fn live(job: &str) -> bool {
+    command("scontrol", &["show", "job", "-o", job]).is_ok_and(|out| any_task_live(&out))
+}
+
 impl Slurm {
     /// Check the cluster before anything is written or submitted: `sbatch` and `squeue` exist,
     /// the controller answers, the partition (if named) exists; then make the work folder.
@@ -227,8 +256,13 @@ impl Executor for Slurm {
                         results[i] = Some(r);
                     }
                 }
-                let queued = || command("squeue", &["-h", "-j", &job, "-o", "%i"]).map_err(err);
-                if queued()?.trim().is_empty() {
+                // Listed by squeue, or a live record in the controller (see `any_task_live`).
+                let queued = || {
+                    command("squeue", &["-h", "-j", &job, "-o", "%i"])
+                        .map_err(err)
+                        .map(|l| !l.trim().is_empty() || live(&job))
+                };
+                if !queued()? {
                     if pending.iter().all(|&i| results[i].is_some()) {
                         break;
                     }
@@ -236,11 +270,13 @@ impl Executor for Slurm {
                     // before Slurm lists it again as pending: taken for gone at once, its task
                     // was submitted a second time beside the requeued job (seen once in CI, the
                     // machine loaded: two jobs continued the same checkpoint). So an empty list
-                    // with results missing is read again after pauses before it counts.
+                    // with results missing is read again after pauses before it counts. (Seen
+                    // again in session 13: a requeued task off squeue for the whole 60 s; the
+                    // controller's record, read since, keeps it alive.)
                     let mut back = false;
                     for _ in 0..REQUEUE_REREADS {
                         std::thread::sleep(REQUEUE_SETTLE);
-                        if !queued()?.trim().is_empty() {
+                        if queued()? {
                             back = true;
                             break;
                         }

@@ -9,8 +9,14 @@ use coldspray::sph::tensor::Vec2;
 use coldspray::sph::{Simulation, diagnostics};
 use coldspray::study::observables;
 
-const ZONE: CohesiveZone =
-    CohesiveZone { sigma0_pa: 1e7, delta_c_m: 1e-8, shear_ratio: 1.0, activation: None, reach: Reach::Nearest, thermal_softening: false };
+const ZONE: CohesiveZone = CohesiveZone {
+    sigma0_pa: 1e7,
+    delta_c_m: 1e-8,
+    shear_ratio: 1.0,
+    activation: None,
+    reach: Reach::Nearest,
+    thermal_softening: false,
+};
 
 /// Two particles one spacing apart, bonded; returns (positions, masses, densities, bonds).
 fn bonded_pair(dp: f64) -> (Vec<Vec2>, [f64; 2], [f64; 2], Bonds) {
@@ -38,7 +44,15 @@ fn drive(zone: &CohesiveZone, dp: f64, steps: &[Vec2]) -> (Vec<f64>, Bonds) {
         let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
         let power = bonds.accumulate(
             zone,
-            &Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre, softening: None },
+            &Fields {
+                x: &x_mid,
+                v: &v,
+                m: &m,
+                mu: &m,
+                rho: &rho,
+                ring: coldspray::sph::contact::Ring::PerMetre,
+                softening: None,
+            },
             Some(&Secant { dt, x_start: &x_start }),
             &mut dv,
             &[false; 2],
@@ -178,7 +192,9 @@ fn a_hot_interface_softens_the_work_of_pulling_it_apart_by_the_thermal_factor() 
         assert_eq!(bonds.counts.active, 0, "all bonds broken at {hot_k} K");
         let work = diagnostics::energy(&sim).adhesion_work_j_per_m;
         let expected = factor * ZONE.sigma0_pa * ZONE.delta_c_m * nx as f64 * dp;
-        eprintln!("hot pull-apart at {hot_k} K: adhesion work {work:.4e} J/m, σ0 δc L g = {expected:.4e} J/m (g {factor:.4})");
+        eprintln!(
+            "hot pull-apart at {hot_k} K: adhesion work {work:.4e} J/m, σ0 δc L g = {expected:.4e} J/m (g {factor:.4})"
+        );
         if factor == 0.0 {
             assert_eq!(work, 0.0, "a bond at the melting point takes no work");
         } else {
@@ -269,7 +285,15 @@ impl GatedPair {
         let v: Vec<Vec2> = to.iter().zip(&self.x).map(|(b, a)| (b - a) / dt).collect();
         let mut dv = vec![Vec2::zeros(); 2];
         let x_mid: Vec<Vec2> = self.x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
-        let f = Fields { x: &x_mid, v: &v, m: &m, mu: &m, rho: &rho, ring: coldspray::sph::contact::Ring::PerMetre, softening: None };
+        let f = Fields {
+            x: &x_mid,
+            v: &v,
+            m: &m,
+            mu: &m,
+            rho: &rho,
+            ring: coldspray::sph::contact::Ring::PerMetre,
+            softening: None,
+        };
         let secant = Secant { dt, x_start: &self.x };
         self.work -= self.bonds.accumulate(&self.zone, &f, Some(&secant), &mut dv, &[false; 2]) * dt;
         self.x = to;

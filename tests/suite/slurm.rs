@@ -188,6 +188,23 @@ fn squeue(job: &str) -> String {
     String::from_utf8_lossy(&out.stdout).trim().to_string()
 }
 
+/// The controller's record of a task decides whether a batch still runs when squeue lists
+/// nothing: a requeued or pending task is alive, a finished one is not (lines as
+/// `scontrol show job -o` prints them, shortened).
+#[test]
+fn a_requeued_task_in_the_controllers_record_counts_as_alive() {
+    use coldspray::study::slurm::any_task_live;
+    let pending = "JobId=31 ArrayJobId=30 ArrayTaskId=0 JobName=t UserId=root(0) Priority=1 \
+                   JobState=PENDING Reason=BeginTime Dependency=(null) Requeue=1 Restarts=1";
+    let done = "JobId=31 ArrayJobId=30 ArrayTaskId=0 JobState=COMPLETED Reason=None Restarts=1";
+    let requeued = "JobId=32 ArrayJobId=32 ArrayTaskId=1 JobState=REQUEUED Reason=None";
+    assert!(any_task_live(pending));
+    assert!(!any_task_live(done));
+    assert!(any_task_live(&format!("{done}\n{requeued}")), "one live task of the array is enough");
+    assert!(!any_task_live(""), "no record: gone");
+    assert!(!any_task_live("JobState=PENDINGX"), "whole state names only");
+}
+
 #[test]
 fn slurm_task_stopped_at_its_time_limit_continues_from_its_checkpoint() {
     let Some(_guard) = cluster() else { return };

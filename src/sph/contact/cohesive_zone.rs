@@ -217,9 +217,11 @@ impl<'a> Softening<'a> {
     /// The softening `zone` asks for, at `temperature` (K per particle) on the bodies of
     /// `particles`; `None` when it is off or no temperature is tracked.
     pub fn of(zone: &CohesiveZone, temperature: Option<&'a [f64]>, particles: &'a Particles) -> Option<Self> {
-        temperature
-            .filter(|_| zone.thermal_softening)
-            .map(|t| Softening { temperature: t, body: &particles.body, bodies: &particles.bodies })
+        temperature.filter(|_| zone.thermal_softening).map(|t| Softening {
+            temperature: t,
+            body: &particles.body,
+            bodies: &particles.bodies,
+        })
     }
 
     /// The Johnson–Cook thermal factor 1 − T*^m of particle `i`'s material at its temperature
