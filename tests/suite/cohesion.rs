@@ -29,6 +29,11 @@ fn bonded_pair(dp: f64) -> (Vec<Vec2>, [f64; 2], [f64; 2], Bonds) {
     (x, [rho * dp * dp; 2], [rho; 2], bonds)
 }
 
+/// The bond loop's fields of plane-strain particles (areal mass = mass), without softening.
+fn flat_fields<'a>(x: &'a [Vec2], v: &'a [Vec2], m: &'a [f64], rho: &'a [f64]) -> Fields<'a> {
+    Fields { x, v, m, mu: m, rho, ring: coldspray::sph::contact::Ring::PerMetre, softening: None }
+}
+
 /// Move particle 0 through the relative displacements `steps` (m per step, as the integrator
 /// does: forces at the midpoint state, secant traction, commit after the step); returns the work
 /// done against the bond after each step (J/m).
@@ -44,15 +49,7 @@ fn drive(zone: &CohesiveZone, dp: f64, steps: &[Vec2]) -> (Vec<f64>, Bonds) {
         let x_mid: Vec<Vec2> = x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
         let power = bonds.accumulate(
             zone,
-            &Fields {
-                x: &x_mid,
-                v: &v,
-                m: &m,
-                mu: &m,
-                rho: &rho,
-                ring: coldspray::sph::contact::Ring::PerMetre,
-                softening: None,
-            },
+            &flat_fields(&x_mid, &v, &m, &rho),
             Some(&Secant { dt, x_start: &x_start }),
             &mut dv,
             &[false; 2],
@@ -285,15 +282,7 @@ impl GatedPair {
         let v: Vec<Vec2> = to.iter().zip(&self.x).map(|(b, a)| (b - a) / dt).collect();
         let mut dv = vec![Vec2::zeros(); 2];
         let x_mid: Vec<Vec2> = self.x.iter().zip(&v).map(|(x, v)| x + v * (0.5 * dt)).collect();
-        let f = Fields {
-            x: &x_mid,
-            v: &v,
-            m: &m,
-            mu: &m,
-            rho: &rho,
-            ring: coldspray::sph::contact::Ring::PerMetre,
-            softening: None,
-        };
+        let f = flat_fields(&x_mid, &v, &m, &rho);
         let secant = Secant { dt, x_start: &self.x };
         self.work -= self.bonds.accumulate(&self.zone, &f, Some(&secant), &mut dv, &[false; 2]) * dt;
         self.x = to;
