@@ -329,6 +329,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         alpha: a.alpha,
         beta: a.beta,
         eta_sq: 0.01,
+        balsara: a.balsara,
     });
     let mut particle_body = BodyPlan::new(
         "particle",

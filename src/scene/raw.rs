@@ -198,6 +198,9 @@ pub struct ArtificialViscosity {
     pub alpha: f64,
     #[serde(default = "default_one")]
     pub beta: f64,
+    /// Scale the viscosity by Balsara's shear switch (default false).
+    #[serde(default)]
+    pub balsara: bool,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

@@ -109,6 +109,9 @@ pub struct Workspace {
     pub mu: Option<Vec<f64>>,
     /// Axisymmetric plans: ε̇_θθ = v_r/r per particle (1/s).
     pub hoop_rate: Option<Vec<f64>>,
+    /// Balsara's switch of the artificial viscosity per particle (dimensionless); present when
+    /// the plan asks for it.
+    pub balsara: Option<Vec<f64>>,
     /// Kernel values of the mirrored pairs (axisymmetric plans).
     pub mirror_kernel: PairKernel,
 }
@@ -147,6 +150,7 @@ impl Workspace {
             contact: plan.contact.map(|_| contact::Constants::new(particles)),
             mu: (plan.geometry == Geometry::Axisymmetric).then(|| vec![0.0; n]),
             hoop_rate: (plan.geometry == Geometry::Axisymmetric).then(|| vec![0.0; n]),
+            balsara: plan.artificial_viscosity.filter(|a| a.balsara).map(|_| vec![0.0; n]),
             mirror_kernel: PairKernel::default(),
         }
     }
@@ -253,6 +257,10 @@ pub fn evaluate(
     if let Some(rate) = ws.hoop_rate.as_mut() {
         hoop::strain_rate(&state.x, &state.v, h, rate);
     }
+    if let Some(f) = ws.balsara.as_mut() {
+        artificial_viscosity::balsara_switch(&ws.l, ws.hoop_rate.as_deref(), &particles.c, h, f);
+        counters.count("balsara_switch");
+    }
     continuity::compute(&state.rho, &ws.l, &mut rates.drho_dt);
     counters.count("continuity");
     for b in &particles.bodies {
@@ -306,7 +314,7 @@ pub fn evaluate(
             .artificial_stress
             .zip(ws.r.as_ref())
             .map(|(art, (r, w_spacing))| artificial_stress::Monaghan { r, w_spacing, exponent: art.exponent });
-        let av = plan.artificial_viscosity;
+        let av = plan.artificial_viscosity.map(|a| (a, ws.balsara.as_deref()));
         match plan.geometry {
             Geometry::PlaneStrain => {
                 body_momentum(&hoop::Flat, first, same, kern, &fields, av, tensile, h, mirror, out)
@@ -344,6 +352,8 @@ pub fn evaluate(
             interface_heating: heating,
             interface_traction: rates.interface_traction.get_or_insert_with(|| vec![0.0; n]),
         };
+        // The contact's viscosity stays Monaghan's under Balsara's switch: the approach across the
+        // interface is in neither body's velocity gradient, so the switch reads 0 at first touch.
         match plan.artificial_viscosity.filter(|_| contact_plan.viscosity) {
             Some(av) => contact::accumulate(
                 &nbrs.cross,
@@ -422,14 +432,25 @@ fn body_momentum<W: hoop::PairWeight>(
     same: &super::neighbours::PairList,
     kern: &PairKernel,
     fields: &momentum::Fields,
-    av: Option<super::plan::ArtificialViscosity>,
+    av: Option<(super::plan::ArtificialViscosity, Option<&[f64]>)>,
     tensile: Option<artificial_stress::Monaghan>,
     h: f64,
     mirror: Option<(&super::neighbours::PairList, &PairKernel)>,
     out: momentum::Rates,
 ) {
     match av {
-        Some(av) => with_tensile(
+        Some((av, Some(factor))) => with_tensile(
+            weight,
+            first,
+            same,
+            kern,
+            fields,
+            &artificial_viscosity::Balsara { base: artificial_viscosity::Monaghan::new(&av, h), factor },
+            tensile,
+            mirror,
+            out,
+        ),
+        Some((av, None)) => with_tensile(
             weight,
             first,
             same,

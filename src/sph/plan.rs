@@ -98,6 +98,10 @@ pub struct ArtificialViscosity {
     pub beta: f64,
     /// Singularity guard η² in μ_ij = h v_ij·r_ij / (r² + η² h²).
     pub eta_sq: f64,
+    /// Whether Balsara's switch scales each pair's viscosity by (f_i + f_j)/2, so that it acts in
+    /// compression and not in shear (see `terms::artificial_viscosity`).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub balsara: bool,
 }
 
 /// Monaghan–Gray artificial stress (see `terms::artificial_stress`).
@@ -384,7 +388,11 @@ impl Plan {
 
     /// Names of the passes that run each stage, in order; what a report prints as "what ran".
     pub fn passes(&self) -> Vec<&'static str> {
-        let mut p = vec!["kernel", "equation_of_state", "velocity_gradient", "continuity", "stress_rate"];
+        let mut p = vec!["kernel", "equation_of_state", "velocity_gradient"];
+        if self.artificial_viscosity.is_some_and(|a| a.balsara) {
+            p.push("balsara_switch");
+        }
+        p.extend(["continuity", "stress_rate"]);
         if self.artificial_stress.is_some() {
             p.push("artificial_stress");
         }

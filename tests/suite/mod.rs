@@ -23,5 +23,6 @@ mod shapes;
 mod slurm;
 mod stress;
 mod taylor;
+mod viscosity;
 mod waves;
 mod window_regression;

@@ -91,6 +91,40 @@ fn the_42crmo4_bar_matches_abaqus_and_dynela_in_length_and_impact_face() {
     assert!(run.energy_error < 0.01, "energy error {:.2e} of the initial kinetic energy", run.energy_error);
 }
 
+/// The same bar with Balsara's switch on the artificial viscosity, which keeps it out of the
+/// shear of the mushrooming foot (the trap of bulk viscosity stiffening a Johnson–Cook bar,
+/// physics-facts §4). Ladder (this code, 16/32/48/64 cells; final length; impact-face diameter):
+/// 26.670/26.573/26.538/26.518 mm; 10.339/10.965/11.223/11.330 mm, against 26.52–26.56 and
+/// 11.15–11.16 mm; without the switch 27.076/26.792/26.690/26.637 and 9.510/10.284/10.619/10.838
+/// mm (the test above). The switch takes the viscous share of the impact energy from 10.1 % to
+/// 3.3 % at 32 cells. Tolerances at 32 cells, set as above (twice the change from 32 to 64 cells
+/// plus the references' spread): 0.6 % for the length (2 × 0.21 % + 0.15 %) and 7 % for the face
+/// (2 × 3.3 % + 0.1 %), against the 1.5 % and 10.5 % the bar needs without it.
+#[test]
+fn with_balsaras_switch_the_42crmo4_bar_is_closer_to_abaqus_and_dynela() {
+    let plan = common::plan("studies/taylor-42crmo4-rz.toml", &["artificial_viscosity.balsara=true"]);
+    assert!(plan.artificial_viscosity.is_some_and(|a| a.balsara));
+    let run = run_bar(plan);
+    let bar = run.bar;
+    for code in ["dynela", "abaqus"] {
+        let (l, d) = (reference(code, "final_length_m"), reference(code, "impact_face_diameter_m"));
+        assert!(
+            (bar.length_m - l).abs() / l < 0.006,
+            "{code}: final length {:.3} mm against {:.2} mm",
+            bar.length_m * 1e3,
+            l * 1e3
+        );
+        assert!(
+            (bar.impact_face_diameter_m - d).abs() / d < 0.07,
+            "{code}: impact face {:.3} mm against {:.2} mm",
+            bar.impact_face_diameter_m * 1e3,
+            d * 1e3
+        );
+    }
+    assert_stopped(&run, 806e6 / 206e9);
+    assert!(run.energy_error < 0.01, "energy error {:.2e} of the initial kinetic energy", run.energy_error);
+}
+
 /// The copper bar (Johnson & Cook 1983 constants) has stopped deforming by the end of its study.
 #[test]
 fn the_copper_bar_has_stopped_by_the_end_of_its_study() {

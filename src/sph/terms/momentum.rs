@@ -77,7 +77,7 @@ struct Contribution {
 /// The pair formula of the module header for particle i (position `x_i`, velocity `v_i`, sound
 /// speed `c_i`, density `rho_i`, corrected stress `s_i`, artificial-stress side `t_i`) and one
 /// neighbour j as i sees it, with the pair's mass `m_j` (weighted), kernel gradient `g` and value
-/// `w`, one pair at a time: the form the mirrored pairs (RZ, next to the axis) take. The blocked
+/// `w` and the pair's viscosity switch (f_i + f_j)/2, one pair at a time: the form the mirrored pairs (RZ, next to the axis) take. The blocked
 /// same-body pairs evaluate the same expressions component by component in [`lanes`]; the two
 /// must stay in step (the bit-identity check of the RZ history covers both: its same-body pairs
 /// go through `lanes`, its mirrored ones through this).
@@ -91,11 +91,12 @@ fn contribution<V: PairViscosity, T: TensileCorrection>(
     m_j: f64,
     g: Vec2,
     w: f64,
+    switch: f64,
 ) -> Contribution {
     let stress = (s_i + cs_j) * (g * (m_j / rho_j));
     let r_ij = x_i - x_j;
     let v_ij = v_i - v_j;
-    let pi = visc.pi(&r_ij, &v_ij, 0.5 * (c_i + c_j), 0.5 * (rho_i + rho_j));
+    let pi = visc.pi(&r_ij, &v_ij, 0.5 * (c_i + c_j), 0.5 * (rho_i + rho_j)) * switch;
     let tg = tensile.pair(t_i, t_j, w).dot(&g);
     Contribution {
         stress,
@@ -130,6 +131,7 @@ pub fn compute<V: PairViscosity, T: TensileCorrection, W: PairWeight>(
     assert!(list.indices_below(n), "a neighbour index beyond the particles");
     assert!([f.v.len(), f.m.len(), f.rho.len(), f.c.len(), f.corrected_stress.len()].iter().all(|&l| l == n));
     assert!(tensile.covers(n), "artificial-stress fields of another particle set");
+    assert!(visc.covers(n), "viscosity switch of another particle set");
     let ctx = Row { weight, list, kern, f, visc, tensile, mirror };
     let pair_sums = |local: usize| {
         let i = first + local;
@@ -172,13 +174,14 @@ impl<W: PairWeight, V: PairViscosity, T: TensileCorrection> Row<'_, W, V, T> {
     fn sums(&self, i: usize) -> (Vec2, f64, f64, f64) {
         let Row { weight, list, f, visc, tensile, mirror, .. } = *self;
         let own = (f.x[i], f.v[i], f.c[i], f.rho[i], f.corrected_stress[i], tensile.side(i));
+        let switch_i = visc.switch(i);
         let mut sums = Sums::default();
         let range = list.range(i);
         let last = list.len().saturating_sub(1);
         let mut start = range.start;
         while start < range.end {
             let n = BLOCK.min(range.end - start);
-            let c = lanes(self, own, start, last);
+            let c = lanes(self, own, switch_i, start, last);
             for l in 0..n {
                 sums.add(&Contribution {
                     stress: Vec2::new(c.stress[0][l], c.stress[1][l]),
@@ -196,7 +199,8 @@ impl<W: PairWeight, V: PairViscosity, T: TensileCorrection> Row<'_, W, V, T> {
                 let (r_j, w_j) = tensile.side(j);
                 let other = (x_j, v_j, f.c[j], f.rho[j], cs_j, (mirror_sym(r_j), w_j));
                 let m_j = f.m[j] * weight.weight(i, j);
-                sums.add(&contribution(visc, tensile, own, other, m_j, mk.grad_w[k], mk.w[k]));
+                let switch = 0.5 * (switch_i + visc.switch(j));
+                sums.add(&contribution(visc, tensile, own, other, m_j, mk.grad_w[k], mk.w[k], switch));
             }
         }
         (sums.stress / f.rho[i] + sums.acc, f.stress_power[i] + sums.power, sums.av, sums.tp)
@@ -254,6 +258,7 @@ type Own = (Vec2, Vec2, f64, f64, Mat2, (Sym2, f64));
 fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
     row: &Row<W, V, T>,
     own: Own,
+    switch_i: f64,
     start: usize,
     last: usize,
 ) -> Lanes {
@@ -273,7 +278,7 @@ fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
         // SAFETY: k ≤ last < the list's length, which is that of the kernel arrays, and every j of
         // the list is below the particle count, the length of every field (both checked in
         // `compute`).
-        let (g, w, x_j, v_j, m_j, rho_j, c_j, cs_j, (r_j, w_j)) = unsafe {
+        let (g, w, x_j, v_j, m_j, rho_j, c_j, cs_j, (r_j, w_j), switch_j) = unsafe {
             let j = *list.j.get_unchecked(k) as usize;
             (
                 *kern.grad_w.get_unchecked(k),
@@ -285,6 +290,7 @@ fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
                 *f.c.get_unchecked(j),
                 *f.corrected_stress.get_unchecked(j),
                 tensile.side_unchecked(j),
+                visc.switch_unchecked(j),
             )
         };
         let m_j = m_j * weight.weight_of(x_i.x, x_j.x);
@@ -296,7 +302,8 @@ fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
         out.stress[1][l] = m10 * gvx + m11 * gvy;
         let (rx, ry) = (x_i.x - x_j.x, x_i.y - x_j.y);
         (vx[l], vy[l]) = (v_i.x - v_j.x, v_i.y - v_j.y);
-        pi[l] = visc.pi_of(vx[l] * rx + vy[l] * ry, rx * rx + ry * ry, 0.5 * (c_i + c_j), 0.5 * (rho_i + rho_j));
+        pi[l] = visc.pi_of(vx[l] * rx + vy[l] * ry, rx * rx + ry * ry, 0.5 * (c_i + c_j), 0.5 * (rho_i + rho_j))
+            * (0.5 * (switch_i + switch_j));
         ratio[l] = tensile.ratio(w_i, w_j, w);
         (gx[l], gy[l], m[l]) = (g.x, g.y, m_j);
         (r[0][l], r[1][l], r[2][l]) = (r_j.xx, r_j.yy, r_j.xy);
