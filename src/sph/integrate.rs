@@ -736,7 +736,8 @@ impl Simulation {
         Ok(())
     }
 
-    /// Δt from the CFL and acceleration bounds at the start-of-step rates.
+    /// Δt from the CFL and acceleration bounds at the start-of-step rates (and, in RZ, the hoop
+    /// strain rate, the rings' radial mode and the contact of a ring with wider rings).
     fn time_step(&self) -> Result<f64, SimulationError> {
         let h = self.kernel.h;
         let st = &self.saved;
@@ -755,17 +756,35 @@ impl Simulation {
             .unwrap_or((0, f64::INFINITY));
         let (mut dt, mut i, mut limit) = if cfl <= acc { (cfl, cfl_i, "CFL") } else { (acc, acc_i, "acceleration") };
         if self.plan.geometry == super::plan::Geometry::Axisymmetric {
-            // The hoop strain rate bounds the step too: |v_r/r| Δt ≤ C.
+            // The hoop strain rate bounds the step too, |v_r/r| Δt ≤ C, and so does the ring's own
+            // radial mode: a ring that moves out thins and loses pressure, which the hoop force
+            // −σ_θθ/(ρ r) turns into a restoring force, a spring of frequency ω = c/r (with the
+            // regularised 1/r). The midpoint rule amplifies an undamped mode by
+            // (1 + (ω Δt)⁴/4)^½ a step, so ω Δt ≤ 1: looser than the CFL step at a square
+            // lattice's first column (r = Δp/2 ≈ 0.38 h: ω Δt = 0.79 at C = 0.3), binding on rings
+            // closer to the axis than ~0.3 h (the innermost rings of the shells lattice, at
+            // 0.35 Δp, from the start: 6 % more steps for Case B at 14 cells, 700 m/s). Without it
+            // the first ring of an Al particle driven to 0.17 h at the bottom of its crater (28
+            // cells, 1050 m/s, Balsara's switch) rang up to 14 000 K and ρ0/5 within a nanosecond.
             let (hoop_i, hoop) = (0..self.particles.len())
                 .into_par_iter()
                 .map(|i| {
-                    let rate = (st.v[i].x * super::terms::hoop::inv_r(st.x[i].x, h)).abs();
-                    (i, if rate > 0.0 { self.plan.time.courant / rate } else { f64::INFINITY })
+                    let inv_r = super::terms::hoop::inv_r(st.x[i].x, h);
+                    let rate = (st.v[i].x * inv_r).abs();
+                    let strain = if rate > 0.0 { self.plan.time.courant / rate } else { f64::INFINITY };
+                    let mode = 1.0 / ((self.particles.c[i] + st.v[i].norm()) * inv_r);
+                    (i, strain.min(mode))
                 })
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
                 .unwrap_or((0, f64::INFINITY));
             if hoop < dt {
-                (dt, i, limit) = (hoop, hoop_i, "hoop strain rate");
+                (dt, i, limit) = (hoop, hoop_i, "hoop strain rate and ring mode");
+            }
+            if let Some(k) = self.ws.contact.as_ref() {
+                let (ring_i, ring) = self.ring_contact_bound(k);
+                if ring < dt {
+                    (dt, i, limit) = (ring, ring_i, "contact of a ring with wider rings");
+                }
             }
         }
         let dt = dt.min(self.diffusion_dt);
@@ -789,6 +808,40 @@ impl Simulation {
             });
         }
         Ok(dt)
+    }
+
+    /// Axisymmetric plans: the CFL step of each particle touching rings of another body, scaled
+    /// so that its contact springs are no stiffer against its own mass than in plane strain. A
+    /// penalty pair acts on both rings over the same circumference π (r_i + r_j), so ring i feels
+    /// the stiffness k_ij (r_i + r_j)/(2 r_i) per unit of its areal mass: a ring of the particle
+    /// driven into the bottom of its crater next to the axis touches rings two to six times its
+    /// radius and rings that much stiffer. The bound is
+    /// C h / (c_i + |v_i|) · (Σ k_ij / Σ k_ij (r_i + r_j)/(2 r_i))^½ over the touching pairs, and
+    /// it binds only where the ring ratio stiffens the contact (never in plane strain).
+    fn ring_contact_bound(&self, k: &super::contact::Constants) -> (usize, f64) {
+        let (st, cross, h) = (&self.saved, &self.neighbours.cross, self.kernel.h);
+        (0..self.particles.len())
+            .into_par_iter()
+            .map(|i| {
+                let (mut stiffness, mut ring_stiffness) = (0.0, 0.0);
+                for n in cross.range(i) {
+                    let j = cross.j[n] as usize;
+                    let (d_ij, k_ij) = k.pair(i, j);
+                    if (st.x[i] - st.x[j]).norm() < d_ij {
+                        stiffness += k_ij;
+                        ring_stiffness += k_ij * 0.5 * (st.x[i].x + st.x[j].x) / st.x[i].x;
+                    }
+                }
+                let bound = if ring_stiffness > stiffness {
+                    let cfl = self.plan.time.courant * h / (self.particles.c[i] + st.v[i].norm());
+                    cfl * (stiffness / ring_stiffness).sqrt()
+                } else {
+                    f64::INFINITY
+                };
+                (i, bound)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .unwrap_or((0, f64::INFINITY))
     }
 
     fn body_name(&self, i: usize) -> String {

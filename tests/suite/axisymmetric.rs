@@ -123,6 +123,54 @@ fn uniform_pressure_near_the_axis_is_balanced_from_the_third_column() {
     assert!(worst[2] <= 0.05 && worst[1] <= 0.2 && worst[0] <= 2.0, "{worst:?}");
 }
 
+/// The largest density change (fraction) of the first column of rings of the compressed cylinder
+/// (ρ = 1.01 ρ0, Monaghan's viscosity α = β = 1) moved to 0.15 h from the axis, over 29.4 ns
+/// (400 CFL steps of C = 0.3), at Courant number `courant`; the solver's diagnosis if it stops.
+fn first_column_breathing(courant: f64) -> Result<f64, String> {
+    let dp = 1e-6;
+    let mut plan = cylinder(8, 14, dp);
+    plan.time.courant = courant;
+    plan.artificial_viscosity = Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01, balsara: false });
+    let h = plan.smoothing_length_m;
+    for x in &mut plan.bodies[0].lattice.positions {
+        if x.x < dp {
+            x.x = 0.15 * h;
+        }
+    }
+    let mut sim = Simulation::new(plan);
+    for r in sim.particles.state.rho.iter_mut() {
+        *r *= 1.01;
+    }
+    let first: Vec<usize> = (0..sim.particles.len()).filter(|&i| sim.particles.state.x[i].x < 0.5 * dp).collect();
+    assert_eq!(first.len(), 14, "one column of rings at 0.15 h");
+    let rho0: Vec<f64> = first.iter().map(|&i| sim.particles.state.rho[i]).collect();
+    let mut worst: f64 = 0.0;
+    while sim.time_s < 29.4e-9 {
+        sim.step().map_err(|e| e.to_string())?;
+        for (k, &i) in first.iter().enumerate() {
+            worst = worst.max((sim.particles.state.rho[i] / rho0[k] - 1.0).abs());
+        }
+    }
+    Ok(worst)
+}
+
+/// A ring closer to the axis than the lattice puts one is a spring of frequency ω = c/r (moving
+/// out it thins, loses pressure, and the hoop force pulls it back), faster than the CFL step
+/// resolves below ~0.3 h, and the midpoint rule amplifies an undamped mode by
+/// (1 + (ω Δt)⁴/4)^½ a step; so the step is also bounded by ω Δt ≤ 1 (`integrate`). With the
+/// first column at 0.15 h (ω Δt ≈ 2 at the CFL step of C = 0.3) the rings breathe by the same
+/// amount at C = 0.3 as at C = 0.05 (measured 2.34 % and 2.29 %). Without the bound the C = 0.3
+/// run stopped at step 67 with a density diagnosis (the first ring at ρ0/6); this is what
+/// stopped Al on steel at 1050 m/s, 28 cells, with Balsara's switch.
+#[test]
+fn a_ring_next_to_the_axis_does_not_ring_up() {
+    let coarse = first_column_breathing(0.3).unwrap_or_else(|e| panic!("C = 0.3: the first column rang up: {e}"));
+    let fine = first_column_breathing(0.05).unwrap_or_else(|e| panic!("C = 0.05: {e}"));
+    eprintln!("first column at 0.15 h: largest density change {coarse:.3e} at C = 0.3, {fine:.3e} at C = 0.05");
+    assert!(fine > 1e-3, "the first column should breathe: {fine:e}");
+    assert!((coarse - fine).abs() < 0.1 * fine, "C = 0.3 gives {coarse:.3e}, C = 0.05 {fine:.3e}");
+}
+
 /// Ring masses: every particle of an RZ body is a ring of mass 2π r ρ0 Δp², so a bar's mass is
 /// exactly ρ π D² L / 4 (its lattice fills the cylinder), and a particle's is ρ π D³/6 up to the
 /// staircase of its lattice (cells whose centre lies inside the circle: +0.95 % at 20 cells,
