@@ -15,13 +15,14 @@
 //! ```
 //! from the particle's own velocity gradient L_i (the corrected one of `velocity_gradient`;
 //! ∇·v = tr L plus v_r/r in RZ, |∇×v| = |L_xy − L_yx|). In compression f → 1 and the viscosity is
-//! Monaghan's; in shear and rotation f → 0: the bulk viscosity, which acts on every approaching
-//! pair, stops turning the shear of the impact's jet and interface into heat that neither the
-//! plastic return nor the temperature sees. The pair factor is symmetric, so momentum and the
-//! energy balance stay exact. The contact's viscosity across bodies is not
-//! switched: the approach across an interface is in neither body's gradient, so f reads 0 at
-//! first touch and the penalty would meet the impact undamped (the energy error of a 36-cell RZ
-//! impact at 900 m/s rose from 2e-3 to 1.2e-2 of the initial kinetic energy when it was).
+//! Monaghan's; in shear and rotation f → 0: the viscosity, which acts on every approaching pair,
+//! stops taking the work of the shear in the impact's jet and interface, which then goes to the
+//! plastic flow (42CrMo4 Taylor bar at 32 cells: viscous share of the impact energy 10 % → 3 %).
+//! The pair factor is symmetric, so momentum and the energy balance stay exact. The contact's
+//! viscosity across bodies is not switched: the approach across an interface is in neither body's
+//! gradient, so f reads 0 at first touch and the penalty would meet the impact undamped (the
+//! energy error of a 36-cell RZ impact at 900 m/s was 1.2e-2 of the initial kinetic energy with
+//! it switched, 7e-3 without, 2e-3 with no switch at all).
 
 use crate::sph::plan::ArtificialViscosity;
 use crate::sph::tensor::{Mat2, Vec2};
