@@ -58,6 +58,26 @@ fn reference(code: &str, field: &str) -> f64 {
     t["results"][code][field]["value"].as_float().unwrap_or_else(|| panic!("{code}.{field}"))
 }
 
+/// The bar's final length and impact-face diameter each within the given fraction of both
+/// references (reference-data/taylor_42crmo4.toml).
+fn assert_on_references(bar: &Bar, length_tolerance: f64, face_tolerance: f64) {
+    for code in ["dynela", "abaqus"] {
+        let (l, d) = (reference(code, "final_length_m"), reference(code, "impact_face_diameter_m"));
+        assert!(
+            (bar.length_m - l).abs() / l < length_tolerance,
+            "{code}: final length {:.3} mm against {:.2} mm",
+            bar.length_m * 1e3,
+            l * 1e3
+        );
+        assert!(
+            (bar.impact_face_diameter_m - d).abs() / d < face_tolerance,
+            "{code}: impact face {:.3} mm against {:.2} mm",
+            bar.impact_face_diameter_m * 1e3,
+            d * 1e3
+        );
+    }
+}
+
 /// The DynELA/Abaqus axisymmetric Johnson–Cook bar (reference-data/taylor_42crmo4.toml) at the
 /// study's 32 cells across. Resolution ladder (this code, 16/32/48/64 cells, final length;
 /// impact-face diameter): 27.08/26.80/26.69/26.64 mm; 9.51/10.29/10.62/10.83 mm, against
@@ -71,21 +91,7 @@ fn the_42crmo4_bar_matches_abaqus_and_dynela_in_length_and_impact_face() {
     let plan = common::plan("studies/taylor-42crmo4-rz.toml", &[]);
     let run = run_bar(plan);
     let bar = run.bar;
-    for code in ["dynela", "abaqus"] {
-        let (l, d) = (reference(code, "final_length_m"), reference(code, "impact_face_diameter_m"));
-        assert!(
-            (bar.length_m - l).abs() / l < 0.015,
-            "{code}: final length {:.3} mm against {:.2} mm",
-            bar.length_m * 1e3,
-            l * 1e3
-        );
-        assert!(
-            (bar.impact_face_diameter_m - d).abs() / d < 0.105,
-            "{code}: impact face {:.3} mm against {:.2} mm",
-            bar.impact_face_diameter_m * 1e3,
-            d * 1e3
-        );
-    }
+    assert_on_references(&bar, 0.015, 0.105);
     // Y/E with Y = A = 806 MPa, E = 206 GPa.
     assert_stopped(&run, 806e6 / 206e9);
     assert!(run.energy_error < 0.01, "energy error {:.2e} of the initial kinetic energy", run.energy_error);
@@ -106,21 +112,7 @@ fn with_balsaras_switch_the_42crmo4_bar_is_closer_to_abaqus_and_dynela() {
     assert!(plan.artificial_viscosity.is_some_and(|a| a.balsara));
     let run = run_bar(plan);
     let bar = run.bar;
-    for code in ["dynela", "abaqus"] {
-        let (l, d) = (reference(code, "final_length_m"), reference(code, "impact_face_diameter_m"));
-        assert!(
-            (bar.length_m - l).abs() / l < 0.006,
-            "{code}: final length {:.3} mm against {:.2} mm",
-            bar.length_m * 1e3,
-            l * 1e3
-        );
-        assert!(
-            (bar.impact_face_diameter_m - d).abs() / d < 0.07,
-            "{code}: impact face {:.3} mm against {:.2} mm",
-            bar.impact_face_diameter_m * 1e3,
-            d * 1e3
-        );
-    }
+    assert_on_references(&bar, 0.006, 0.07);
     assert_stopped(&run, 806e6 / 206e9);
     assert!(run.energy_error < 0.01, "energy error {:.2e} of the initial kinetic energy", run.energy_error);
 }
