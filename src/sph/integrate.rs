@@ -743,7 +743,7 @@ impl Simulation {
         let st = &self.saved;
         let (cfl_i, cfl) = (0..self.particles.len())
             .into_par_iter()
-            .map(|i| (i, self.plan.time.courant * h / (self.particles.c[i] + st.v[i].norm())))
+            .map(|i| (i, self.cfl_step(i)))
             .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
             .unwrap_or((0, f64::INFINITY));
         let (acc_i, acc) = (0..self.particles.len())
@@ -810,6 +810,12 @@ impl Simulation {
         Ok(dt)
     }
 
+    /// The CFL step of particle i at the start-of-step state, C h / (c_i + |v_i|) (s).
+    #[inline]
+    fn cfl_step(&self, i: usize) -> f64 {
+        self.plan.time.courant * self.kernel.h / (self.particles.c[i] + self.saved.v[i].norm())
+    }
+
     /// Axisymmetric plans: the CFL step of each particle touching rings of another body, scaled
     /// so that its contact springs are no stiffer against its own mass than in plane strain. A
     /// penalty pair acts on both rings over the same circumference π (r_i + r_j), so ring i feels
@@ -819,7 +825,7 @@ impl Simulation {
     /// C h / (c_i + |v_i|) · (Σ k_ij / Σ k_ij (r_i + r_j)/(2 r_i))^½ over the touching pairs, and
     /// it binds only where the ring ratio stiffens the contact (never in plane strain).
     fn ring_contact_bound(&self, k: &super::contact::Constants) -> (usize, f64) {
-        let (st, cross, h) = (&self.saved, &self.neighbours.cross, self.kernel.h);
+        let (st, cross) = (&self.saved, &self.neighbours.cross);
         (0..self.particles.len())
             .into_par_iter()
             .map(|i| {
@@ -833,8 +839,7 @@ impl Simulation {
                     }
                 }
                 let bound = if ring_stiffness > stiffness {
-                    let cfl = self.plan.time.courant * h / (self.particles.c[i] + st.v[i].norm());
-                    cfl * (stiffness / ring_stiffness).sqrt()
+                    self.cfl_step(i) * (stiffness / ring_stiffness).sqrt()
                 } else {
                     f64::INFINITY
                 };
