@@ -14,12 +14,15 @@
 //! (`connectivity`, `offsets` Int64, `types` UInt8 = 1); point data `velocity_m_per_s` (3
 //! components), `density_kg_per_m3`, `pressure_pa`, `von_mises_pa`, `plastic_strain`,
 //! `temperature_k` (thermal runs only), with a cohesive zone `bond_strength` (the largest
-//! strength among a particle's unbroken bonds, 0..1) and, under an impulse activation,
+//! strength among a particle's unbroken bonds, 0..1; under `thermal_softening` also
+//! `bond_capacity`, the largest of strength × the thermal factor of the bond's weaker side, the
+//! fraction of σ0 the bond carries now) and, under an impulse activation,
 //! `pair_impulse_max_pa_s` (the largest pair impulse among them) and `surface_impulse_pa_s` (the
 //! particle's own: of its kernel-averaged pressure, or of its contact traction under
 //! `contact_impulse`), `specific_internal_energy_j_per_kg`, `body_id`, `fixed` (all Float64).
 
 use crate::sph::Simulation;
+use crate::sph::contact::cohesive_zone::Softening;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
 
@@ -115,6 +118,10 @@ pub fn write_vtu(path: &Path, sim: &Simulation) -> io::Result<()> {
     if let Some(b) = &sim.bonds {
         let (strength, impulse) = b.per_particle();
         point_data.push(f64s("bond_strength", 1, n, strength.into_iter()));
+        let zone = sim.plan.contact.and_then(|c| c.cohesive_zone);
+        if let Some(softening) = zone.and_then(|z| Softening::of(&z, st.temperature.as_deref(), p)) {
+            point_data.push(f64s("bond_capacity", 1, n, b.capacity_per_particle(&softening).into_iter()));
+        }
         if !b.surface_impulse_pa_s.is_empty() {
             point_data.push(f64s("pair_impulse_max_pa_s", 1, n, impulse.into_iter()));
             point_data.push(f64s("surface_impulse_pa_s", 1, n, b.surface_impulse_pa_s.iter().copied()));

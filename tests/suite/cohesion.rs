@@ -594,3 +594,42 @@ fn kernel_reach_pull_off_costs_sigma0_delta_c_per_bond_and_grows_with_h() {
         last = ratio;
     }
 }
+
+/// The snapshot field `bond_capacity` is the fraction of σ0 a bond carries now: its activation
+/// strength times the thermal factor of its weaker side (the hot copper block of the pull-apart
+/// above at 800 K against an elastic block: every bond carries 1 − T*^m of copper), written only
+/// under thermal softening.
+#[test]
+fn bond_capacity_is_the_strength_times_the_weaker_sides_thermal_factor() {
+    use coldspray::sph::contact::cohesive_zone::Softening;
+    let (dp, nx, hot_k) = (1e-6, 20, 800.0);
+    let zone = CohesiveZone { thermal_softening: true, ..ZONE };
+    let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
+    let mut plan = common::two_blocks("cu_ofhc", nx, 6, 8, 2, dp, Vec2::new(0.0, 5.0), contact, 20e-9);
+    plan.thermal = Some(coldspray::sph::plan::Thermal { taylor_quinney: 0.9, conduction: false });
+    plan.bodies[0].material = common::material("cu_ofhc", false);
+    plan.bodies[0].initial_temperature_k = hot_k;
+    let coldspray::sph::material::Strength::JohnsonCook(jc) = plan.bodies[0].material.strength.clone() else {
+        panic!("copper is Johnson–Cook")
+    };
+    let factor = jc.thermal_factor(hot_k);
+    assert!(factor < 0.7, "the test reads a factor well below 1: {factor}");
+    let mut sim = Simulation::new(plan);
+    sim.step().unwrap();
+    let bonds = sim.bonds.as_ref().unwrap();
+    let softening = Softening::of(&zone, sim.particles.state.temperature.as_deref(), &sim.particles).unwrap();
+    let capacity = bonds.capacity_per_particle(&softening);
+    let (strength, _) = bonds.per_particle();
+    let bonded = strength.iter().filter(|s| **s > 0.0).count();
+    assert_eq!(bonded, 2 * nx, "both particles of each facing pair hold a bond");
+    for (c, s) in capacity.iter().zip(&strength) {
+        // One elastic step moves the temperature by the thermoelastic term only.
+        assert!((c - s * factor).abs() <= 1e-3 * factor, "capacity {c}, strength {s} × factor {factor}");
+    }
+    let path = std::env::temp_dir().join(format!("coldspray-capacity-{}.vtu", std::process::id()));
+    coldspray::output::vtk::write_vtu(&path, &sim).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let header = String::from_utf8_lossy(&bytes[..bytes.windows(13).position(|w| w == b"<AppendedData").unwrap()]);
+    assert!(header.contains("Name=\"bond_strength\"") && header.contains("Name=\"bond_capacity\""), "{header}");
+}

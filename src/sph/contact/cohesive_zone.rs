@@ -606,4 +606,18 @@ impl Bonds {
         }
         (strength, impulse)
     }
+
+    /// Per particle, the largest fraction of σ0 an unbroken bond of it can carry now: its
+    /// activation strength times the thermal factor of its weaker side (`softening`), 0..1.
+    pub fn capacity_per_particle(&self, softening: &Softening) -> Vec<f64> {
+        let mut capacity = vec![0.0; self.count.len()];
+        for b in self.bonds.iter().filter(|b| !b.broken) {
+            let (i, j) = (b.i as usize, b.j as usize);
+            let c = b.strength * softening.bond(i, j);
+            for k in [i, j] {
+                capacity[k] = f64::max(capacity[k], c);
+            }
+        }
+        capacity
+    }
 }
