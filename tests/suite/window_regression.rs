@@ -1,16 +1,25 @@
-//! CI regression on the predicted deposition window. `reports/<study>/window.json` records v_cr
-//! and v_max at the study's own (CI) resolution; this test recomputes them and fails, naming both
-//! values, when an end moves by more than the tolerance or appears/disappears.
+//! CI regression on the predicted deposition window.
 //!
-//! Tolerance: each end is a bisection midpoint known to ± `tolerance_m_per_s` (5 m/s), so two
-//! searches that bracket the same change of outcome differently can differ by up to twice that;
-//! a margin of 10 m/s is added for changes that move the outcome at one bisection point without
-//! being physical news. The same code reproduces the recorded numbers exactly (runs are
-//! deterministic); no convergence study exists yet to justify a tighter or looser bound.
+//! **The regression with an argued tolerance** (issue 13, part 6): the critical velocity of the
+//! calibrated sphere (`studies/al-steel-window-balsara-rz-calibrated.toml`, 28 cells). Its page
+//! `reports/al-steel-window-balsara-rz-calibrated/` records the window searched at the study's
+//! resolution (`window.json`) and judged runs at the same threshold one resolution finer
+//! (`probes_36_cells.csv`). The tolerance is the convergence study's: the 28-cell bisection
+//! bracket widened on both sides by the change of v_cr from 28 to 36 cells (the estimate of the
+//! 28-cell value's discretisation error), i.e. the bisection tolerance plus that error. The test runs the two speeds at the widened bracket's ends
+//! and asks the lower not to deposit and the upper to deposit (then a change of outcome, v_cr, lies
+//! between them), and the top of the searched range to deposit (no upper end has appeared there).
+//!
+//! **Change detectors** (the three `…_has_not_moved` tests): `reports/<study>/window.json` records
+//! v_cr and v_max of the seed's plane-strain studies at their own resolution; each test recomputes
+//! them and fails when an end moves by more than twice the bisection tolerance plus 10 m/s, or
+//! appears or disappears. They pin those studies' behaviour and carry no physical claim: their
+//! bond model gives no window that converges with resolution (studies/README.md).
 
 use super::common;
 use coldspray::scene::{Study, materials};
 use coldspray::study::window;
+use rayon::prelude::*;
 
 const MARGIN_M_PER_S: f64 = 10.0;
 
@@ -47,4 +56,69 @@ fn strong_adhesion_window_has_not_moved() {
 #[test]
 fn calibrated_window_has_not_moved() {
     check("al-steel-window-calibrated");
+}
+
+/// The page of the calibrated sphere's window.
+const CALIBRATED_SPHERE: &str = "al-steel-window-balsara-rz-calibrated";
+
+fn page_file(file: &str) -> String {
+    let path = common::root(&format!("reports/{CALIBRATED_SPHERE}/{file}"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The change of outcome a set of judged runs brackets: the slowest deposit and the fastest run
+/// below it that does not deposit (m/s).
+fn bracket(runs: &[(f64, bool)]) -> (f64, f64) {
+    let above = runs.iter().filter(|r| r.1).map(|r| r.0).fold(f64::INFINITY, f64::min);
+    let below = runs.iter().filter(|r| !r.1 && r.0 < above).map(|r| r.0).fold(f64::NEG_INFINITY, f64::max);
+    assert!(below.is_finite() && above.is_finite(), "no change of outcome among {runs:?}");
+    (below, above)
+}
+
+/// v_cr of the calibrated sphere at its 28 cells has not moved by more than the convergence
+/// study's error plus the bisection tolerance, and the top of its range still deposits.
+#[test]
+fn calibrated_sphere_v_cr_holds_within_its_convergence_tolerance() {
+    use coldspray::study::impact::{self, Outcome};
+    let s =
+        Study::load(&common::root(&format!("studies/{CALIBRATED_SPHERE}.toml")), &[], &materials::default_data_dir())
+            .unwrap();
+    let threshold = s.cohesive_zone().and_then(|z| z.activation).map(|a| a.threshold).expect("a gated zone");
+    // The study's window at its own resolution, searched by `coldspray window`.
+    let recorded: serde_json::Value = serde_json::from_str(&page_file("window.json")).unwrap();
+    assert_eq!(recorded["particles_per_diameter"].as_u64(), Some(s.particles_per_diameter() as u64));
+    let runs: Vec<(f64, bool)> = recorded["evaluations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (e["speed_m_per_s"].as_f64().unwrap(), e["outcome"] == "deposited"))
+        .collect();
+    let (below, above) = bracket(&runs);
+    // The same study one resolution finer (36 cells), judged runs at the same threshold.
+    let probes = page_file("probes_36_cells.csv");
+    let header: Vec<&str> = probes.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name} column"));
+    let (t, v, o) = (col("activation_threshold_pa_s"), col("speed_m_per_s"), col("outcome"));
+    let finer: Vec<(f64, bool)> = probes
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[t].parse::<f64>().unwrap() == threshold)
+        .map(|f| (f[v].parse().unwrap(), f[o] == "deposited"))
+        .collect();
+    let (b36, a36) = bracket(&finer);
+    let (v28, v36) = (0.5 * (below + above), 0.5 * (b36 + a36));
+    let error = (v36 - v28).abs();
+    let (lo, hi, top) = (below - error, above + error, s.window.to_m_per_s);
+    let outcomes: Vec<(f64, Outcome)> = [lo, hi, top]
+        .par_iter()
+        .map(|&v| (v, impact::run(s.plan_at_speed(v).unwrap(), &s.criteria).unwrap().outcome))
+        .collect();
+    let msg = format!(
+        "recorded v_cr {v28:.1} m/s (bracket {below:.1}–{above:.1}), {v36:.1} one resolution finer; \
+         checked at {lo:.1} and {hi:.1} m/s: {outcomes:?}"
+    );
+    assert_ne!(outcomes[0].1, Outcome::Deposited, "v_cr fell below its tolerance: {msg}");
+    assert_eq!(outcomes[1].1, Outcome::Deposited, "v_cr rose above its tolerance: {msg}");
+    assert_eq!(outcomes[2].1, Outcome::Deposited, "an upper end appeared below {top} m/s: {msg}");
 }
