@@ -158,6 +158,27 @@ fn pulling_bonded_blocks_apart_costs_sigma0_delta_c_length() {
     assert!((work - expected).abs() < 1e-2 * expected, "adhesion work {work:e}, expected {expected:e}");
 }
 
+/// Spacing (m) and facing pairs of the hot pull-apart.
+const HOT_DP: f64 = 1e-6;
+const HOT_NX: usize = 20;
+
+/// The pull-apart of two blocks with thermal softening on and the upper block hot at `hot_k`
+/// (K): the plan and copper's Johnson–Cook thermal factor at that temperature. The upper block
+/// is plastic (Johnson–Cook, whose thermal factor the bonds read), the lower one elastic (factor
+/// 1): the weaker side decides.
+fn hot_pull_apart(hot_k: f64) -> (coldspray::sph::plan::Plan, f64) {
+    let zone = CohesiveZone { thermal_softening: true, ..ZONE };
+    let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
+    let mut plan = common::two_blocks("cu_ofhc", HOT_NX, 6, 8, 2, HOT_DP, Vec2::new(0.0, 5.0), contact, 20e-9);
+    plan.thermal = Some(coldspray::sph::plan::Thermal { taylor_quinney: 0.9, conduction: false });
+    plan.bodies[0].material = common::material("cu_ofhc", false);
+    plan.bodies[0].initial_temperature_k = hot_k;
+    let coldspray::sph::material::Strength::JohnsonCook(jc) = plan.bodies[0].material.strength.clone() else {
+        panic!("copper is Johnson–Cook")
+    };
+    (plan, jc.thermal_factor(hot_k))
+}
+
 /// The pull-apart above with the upper block hot and thermal softening on: each bond carries the
 /// traction of its weaker side, σ0 (1 − T*^m) of copper at the upper block's temperature, so the
 /// work is σ0 δc L (1 − T*^m) (1 %, as above; the pull is elastic, so no plastic heat changes the
@@ -165,21 +186,9 @@ fn pulling_bonded_blocks_apart_costs_sigma0_delta_c_length() {
 /// to δc and break having taken no work at all.
 #[test]
 fn a_hot_interface_softens_the_work_of_pulling_it_apart_by_the_thermal_factor() {
-    let dp = 1e-6;
-    let nx = 20;
-    let zone = CohesiveZone { thermal_softening: true, ..ZONE };
-    let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
+    let (dp, nx) = (HOT_DP, HOT_NX);
     for hot_k in [800.0, 1356.0] {
-        let mut plan = common::two_blocks("cu_ofhc", nx, 6, 8, 2, dp, Vec2::new(0.0, 5.0), contact, 20e-9);
-        plan.thermal = Some(coldspray::sph::plan::Thermal { taylor_quinney: 0.9, conduction: false });
-        // The upper block plastic (Johnson–Cook, whose thermal factor the bonds read), the lower
-        // one elastic (factor 1): the weaker side decides.
-        plan.bodies[0].material = common::material("cu_ofhc", false);
-        plan.bodies[0].initial_temperature_k = hot_k;
-        let coldspray::sph::material::Strength::JohnsonCook(jc) = plan.bodies[0].material.strength.clone() else {
-            panic!("copper is Johnson–Cook")
-        };
-        let factor = jc.thermal_factor(hot_k);
+        let (plan, factor) = hot_pull_apart(hot_k);
         let mut sim = Simulation::new(plan);
         while !sim.finished() {
             sim.step().unwrap();
@@ -602,17 +611,8 @@ fn kernel_reach_pull_off_costs_sigma0_delta_c_per_bond_and_grows_with_h() {
 #[test]
 fn bond_capacity_is_the_strength_times_the_weaker_sides_thermal_factor() {
     use coldspray::sph::contact::cohesive_zone::Softening;
-    let (dp, nx, hot_k) = (1e-6, 20, 800.0);
     let zone = CohesiveZone { thermal_softening: true, ..ZONE };
-    let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
-    let mut plan = common::two_blocks("cu_ofhc", nx, 6, 8, 2, dp, Vec2::new(0.0, 5.0), contact, 20e-9);
-    plan.thermal = Some(coldspray::sph::plan::Thermal { taylor_quinney: 0.9, conduction: false });
-    plan.bodies[0].material = common::material("cu_ofhc", false);
-    plan.bodies[0].initial_temperature_k = hot_k;
-    let coldspray::sph::material::Strength::JohnsonCook(jc) = plan.bodies[0].material.strength.clone() else {
-        panic!("copper is Johnson–Cook")
-    };
-    let factor = jc.thermal_factor(hot_k);
+    let (plan, factor) = hot_pull_apart(800.0);
     assert!(factor < 0.7, "the test reads a factor well below 1: {factor}");
     let mut sim = Simulation::new(plan);
     sim.step().unwrap();
@@ -621,7 +621,7 @@ fn bond_capacity_is_the_strength_times_the_weaker_sides_thermal_factor() {
     let capacity = bonds.capacity_per_particle(&softening);
     let (strength, _) = bonds.per_particle();
     let bonded = strength.iter().filter(|s| **s > 0.0).count();
-    assert_eq!(bonded, 2 * nx, "both particles of each facing pair hold a bond");
+    assert_eq!(bonded, 2 * HOT_NX, "both particles of each facing pair hold a bond");
     for (c, s) in capacity.iter().zip(&strength) {
         // One elastic step moves the temperature by the thermoelastic term only.
         assert!((c - s * factor).abs() <= 1e-3 * factor, "capacity {c}, strength {s} × factor {factor}");
