@@ -6,9 +6,10 @@
 //! resolution (`window.json`) and judged runs at the same threshold one resolution finer
 //! (`probes_36_cells.csv`). The tolerance is the convergence study's: the 28-cell bisection
 //! bracket widened on both sides by the change of v_cr from 28 to 36 cells (the estimate of the
-//! 28-cell value's discretisation error), i.e. the bisection tolerance plus that error. The test runs the two speeds at the widened bracket's ends
-//! and asks the lower not to deposit and the upper to deposit (then a change of outcome, v_cr, lies
-//! between them), and the top of the searched range to deposit (no upper end has appeared there).
+//! 28-cell value's discretisation error), i.e. the bisection tolerance plus that error. The test
+//! runs the two speeds at the widened bracket's ends and asks the lower not to deposit and the
+//! upper to deposit (then a change of outcome, v_cr, lies between them), and the top of the
+//! searched range to deposit (no upper end has appeared there).
 //!
 //! **Change detectors** (the three `…_has_not_moved` tests): `reports/<study>/window.json` records
 //! v_cr and v_max of the seed's plane-strain studies at their own resolution; each test recomputes
