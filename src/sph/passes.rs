@@ -97,6 +97,9 @@ pub struct Workspace {
     pub corrected_stress: Vec<Mat2>,
     /// σ_i : L_i / ρ_i per particle (W/kg).
     pub stress_power: Vec<f64>,
+    /// Volume V_i = m_i/ρ_i per particle (m² per m of depth; μ_i/ρ_i with the areal mass in
+    /// RZ), once per stage for the pair sums that use it.
+    pub volume: Vec<f64>,
     /// Artificial stress R and the kernel value at the current spacing per particle; present
     /// when the term is on.
     pub r: Option<(Vec<Sym2>, Vec<f64>)>,
@@ -136,7 +139,7 @@ impl Workspace {
                 k.extend(std::iter::repeat_n(b.material.thermal.conductivity_w_per_m_k.unwrap_or(0.0), b.range.len()));
                 c_p.extend(std::iter::repeat_n(b.material.thermal.specific_heat_j_per_kg_k, b.range.len()));
             }
-            Conductivity { k, c_p }
+            Conductivity::new(k, c_p)
         });
         Workspace {
             same_kernel: PairKernel::default(),
@@ -145,6 +148,7 @@ impl Workspace {
             b_inv: vec![Mat2::identity(); n],
             corrected_stress: vec![Mat2::zeros(); n],
             stress_power: vec![0.0; n],
+            volume: vec![0.0; n],
             r: plan.artificial_stress.map(|_| (vec![Sym2::ZERO; n], vec![0.0; n])),
             conductivity,
             contact: plan.contact.map(|_| contact::Constants::new(particles)),
@@ -236,22 +240,15 @@ pub fn evaluate(
 
     let (same, kern) = (&nbrs.same, &ws.same_kernel);
     let (x, v, rho) = (&state.x, &state.v, &state.rho);
+    ws.volume.par_iter_mut().enumerate().for_each(|(i, vol)| *vol = mass[i] / rho[i]);
+    let volume = &ws.volume;
     match plan.geometry {
         Geometry::PlaneStrain => {
-            velocity_gradient::compute(&hoop::Flat, same, kern, x, v, mass, rho, mirror, &mut ws.l, &mut ws.b_inv)
+            velocity_gradient::compute(&hoop::Flat, same, kern, x, v, volume, mirror, &mut ws.l, &mut ws.b_inv)
         }
-        Geometry::Axisymmetric => velocity_gradient::compute(
-            &hoop::Rings { x },
-            same,
-            kern,
-            x,
-            v,
-            mass,
-            rho,
-            mirror,
-            &mut ws.l,
-            &mut ws.b_inv,
-        ),
+        Geometry::Axisymmetric => {
+            velocity_gradient::compute(&hoop::Rings { x }, same, kern, x, v, volume, mirror, &mut ws.l, &mut ws.b_inv)
+        }
     }
     counters.count("velocity_gradient");
     if let Some(rate) = ws.hoop_rate.as_mut() {
@@ -401,9 +398,11 @@ pub fn evaluate(
         let same = (&nbrs.same, &ws.same_kernel);
         let (x, rho) = (&state.x, &state.rho);
         match plan.geometry {
-            Geometry::PlaneStrain => conduct(&hoop::Flat, same, cross, None, x, mass, rho, temp, cond, h, spacing, dt),
+            Geometry::PlaneStrain => {
+                conduct(&hoop::Flat, same, cross, None, x, (mass, rho, &ws.volume), temp, cond, h, spacing, dt)
+            }
             Geometry::Axisymmetric => {
-                conduct(&hoop::Rings { x }, same, cross, mirror, x, mass, rho, temp, cond, h, spacing, dt)
+                conduct(&hoop::Rings { x }, same, cross, mirror, x, (mass, rho, &ws.volume), temp, cond, h, spacing, dt)
             }
         }
         // One thermal state: conducted heat leaves or enters e as it leaves or enters T.
@@ -493,19 +492,20 @@ fn conduct<W: hoop::PairWeight>(
     cross: (&super::neighbours::PairList, &PairKernel),
     mirror: Option<(&super::neighbours::PairList, &PairKernel)>,
     x: &[Vec2],
-    mass: &[f64],
-    rho: &[f64],
+    (mass, rho, volume): (&[f64], &[f64], &[f64]),
     temp: &[f64],
     cond: &Conductivity,
     h: f64,
     spacing: Option<&[f64]>,
     dt: &mut [f64],
 ) {
-    heat_conduction::accumulate(weight, same.0, same.1, x, mass, rho, temp, cond, h, None, |x| x, dt);
+    let mirror_vec = super::tensor::mirror_vec;
+    heat_conduction::accumulate(weight, same.0, same.1, x, mass, rho, volume, temp, cond, h, None, |x| x, dt);
     if let Some((ml, mk)) = mirror {
-        heat_conduction::accumulate(weight, ml, mk, x, mass, rho, temp, cond, h, None, super::tensor::mirror_vec, dt);
+        heat_conduction::accumulate(weight, ml, mk, x, mass, rho, volume, temp, cond, h, None, mirror_vec, dt);
     }
     if let Some(spacing) = spacing {
-        heat_conduction::accumulate(weight, cross.0, cross.1, x, mass, rho, temp, cond, h, Some(spacing), |x| x, dt);
+        let (cl, ck) = cross;
+        heat_conduction::accumulate(weight, cl, ck, x, mass, rho, volume, temp, cond, h, Some(spacing), |x| x, dt);
     }
 }

@@ -84,8 +84,7 @@ fn corrected_velocity_gradient_is_exact_for_linear_fields() {
     let nbrs = Neighbours::build(&x, &body, k.support());
     let mut kern = PairKernel::default();
     kern.compute(&nbrs.same, &x, &k);
-    let m = vec![8930.0 * dp * dp; x.len()];
-    let rho = vec![8930.0; x.len()];
+    let volume = vec![dp * dp; x.len()];
     let mut l = vec![Mat2::zeros(); x.len()];
     let mut b_inv = vec![Mat2::identity(); l.len()];
     velocity_gradient::compute(
@@ -94,8 +93,7 @@ fn corrected_velocity_gradient_is_exact_for_linear_fields() {
         &kern,
         &x,
         &v,
-        &m,
-        &rho,
+        &volume,
         None,
         &mut l,
         &mut b_inv,

@@ -22,13 +22,35 @@ pub struct Conductivity {
     pub k: Vec<f64>,
     /// c_p (J/(kg K)).
     pub c_p: Vec<f64>,
+    /// The pair conductivity of a particle with a neighbour of its own body, [`pair_conductivity`]
+    /// (k_i, k_i) (W/(m K)): the same-body sums read it instead of forming it (a division) per
+    /// pair.
+    pub k_same_body: Vec<f64>,
+}
+
+impl Conductivity {
+    /// Constants of particles with conductivities `k` and specific heats `c_p`.
+    pub fn new(k: Vec<f64>, c_p: Vec<f64>) -> Self {
+        let k_same_body = k.iter().map(|&k| pair_conductivity(k, k)).collect();
+        Conductivity { k, c_p, k_same_body }
+    }
+}
+
+/// The harmonic-mean pair conductivity 4 k_i k_j / (k_i + k_j) (W/(m K)); 0 between two
+/// insulators.
+#[inline(always)]
+pub fn pair_conductivity(k_i: f64, k_j: f64) -> f64 {
+    let k_sum = k_i + k_j;
+    if k_sum > 0.0 { 4.0 * k_i * k_j / k_sum } else { 0.0 }
 }
 
 /// Singularity guard η² in units of h².
 const ETA_SQ: f64 = 0.01;
 
 /// Add the conduction rate of every particle to `dtemp_dt` (K/s), over one pair list; with
-/// `touching` (the lattice spacing per particle), only pairs closer than their mean spacing.
+/// `touching` (the lattice spacing per particle: a cross-body list), only pairs closer than their
+/// mean spacing. `volume` is m_j/ρ_j per particle (read in place of the pair's own quotient when
+/// the weight is 1); without `touching` the list is of one body's pairs.
 #[allow(clippy::too_many_arguments)]
 pub fn accumulate<W: super::hoop::PairWeight>(
     weight: &W,
@@ -37,6 +59,7 @@ pub fn accumulate<W: super::hoop::PairWeight>(
     x: &[Vec2],
     m: &[f64],
     rho: &[f64],
+    volume: &[f64],
     temperature: &[f64],
     cond: &Conductivity,
     h: f64,
@@ -55,12 +78,13 @@ pub fn accumulate<W: super::hoop::PairWeight>(
             {
                 continue;
             }
-            let k_sum = cond.k[i] + cond.k[j];
-            let k_ij = if k_sum > 0.0 { 4.0 * cond.k[i] * cond.k[j] / k_sum } else { 0.0 };
-            sum += m[j] * weight.weight(i, j) / rho[j]
-                * k_ij
-                * (temperature[i] - temperature[j])
-                * r_ij.dot(&kern.grad_w[k])
+            let k_ij = match touching {
+                None => cond.k_same_body[i],
+                Some(_) => pair_conductivity(cond.k[i], cond.k[j]),
+            };
+            // m_j · 1 / ρ_j is V_j to the bit; the ring weight keeps the order of operations.
+            let vol_j = if W::UNIT { volume[j] } else { m[j] * weight.weight(i, j) / rho[j] };
+            sum += vol_j * k_ij * (temperature[i] - temperature[j]) * r_ij.dot(&kern.grad_w[k])
                 / (r_ij.norm_squared() + eta2);
         }
         *d += sum / (rho[i] * cond.c_p[i]);

@@ -63,6 +63,9 @@ pub fn strain_rate(x: &[Vec2], v: &[Vec2], h: f64, rate: &mut [f64]) {
 /// ring ratio r̄_ij/r_i in RZ (see the module header). `Flat` is zero-sized, so the plane-strain
 /// loops multiply by a constant 1 and keep their results bit for bit.
 pub trait PairWeight: Sync {
+    /// Every pair weighs exactly 1 (plane strain): a loop may then use a per-particle quantity
+    /// in place of one it would otherwise form per pair, with the same bits.
+    const UNIT: bool = false;
     fn weight(&self, i: usize, j: usize) -> f64;
     /// The weight from the two radii r_i, r_j (m) directly (for loops that have them at hand).
     fn weight_of(&self, r_i: f64, r_j: f64) -> f64;
@@ -72,6 +75,7 @@ pub trait PairWeight: Sync {
 pub struct Flat;
 
 impl PairWeight for Flat {
+    const UNIT: bool = true;
     #[inline(always)]
     fn weight(&self, _: usize, _: usize) -> f64 {
         1.0

@@ -28,7 +28,9 @@ use rayon::prelude::*;
 const MIN_EIGENVALUE: f64 = 0.25;
 
 /// Write the corrected velocity gradient of every particle into `l` (1/s) and its correction
-/// matrix B_i⁻¹ (identity where the correction is not applied) into `b_inv`.
+/// matrix B_i⁻¹ (identity where the correction is not applied) into `b_inv`. `volume` holds each
+/// particle's V_j = m_j/ρ_j (m³ per m of depth in plane strain; with the areal mass in RZ),
+/// computed once per stage rather than once per pair.
 #[allow(clippy::too_many_arguments)]
 pub fn compute<W: PairWeight>(
     weight: &W,
@@ -36,8 +38,7 @@ pub fn compute<W: PairWeight>(
     kern: &PairKernel,
     x: &[Vec2],
     v: &[Vec2],
-    m: &[f64],
-    rho: &[f64],
+    volume: &[f64],
     mirror: Option<(&PairList, &PairKernel)>,
     l: &mut [Mat2],
     b_inv: &mut [Mat2],
@@ -47,7 +48,7 @@ pub fn compute<W: PairWeight>(
         let mut b = Mat2::zeros();
         for k in list.range(i) {
             let j = list.j[k] as usize;
-            let vol = m[j] / rho[j] * weight.weight(i, j);
+            let vol = volume[j] * weight.weight(i, j);
             let g = kern.grad_w[k];
             grad_v += ((v[j] - v[i]) * vol) * g.transpose();
             b += ((x[j] - x[i]) * vol) * g.transpose();
@@ -55,7 +56,7 @@ pub fn compute<W: PairWeight>(
         if let Some((ml, mk)) = mirror {
             for k in ml.range(i) {
                 let j = ml.j[k] as usize;
-                let vol = m[j] / rho[j] * weight.weight(i, j);
+                let vol = volume[j] * weight.weight(i, j);
                 let g = mk.grad_w[k];
                 grad_v += ((mirror_vec(v[j]) - v[i]) * vol) * g.transpose();
                 b += ((mirror_vec(x[j]) - x[i]) * vol) * g.transpose();
