@@ -1,15 +1,15 @@
 //! CI regression on the predicted deposition window.
 //!
 //! **The regression with an argued tolerance** (issue 13, part 6): the critical velocity of the
-//! calibrated sphere (`studies/al-steel-window-balsara-rz-calibrated.toml`, 28 cells). Its page
-//! `reports/al-steel-window-balsara-rz-calibrated/` records the window searched at the study's
-//! resolution (`window.json`) and judged runs at the same threshold one resolution finer
-//! (`probes_36_cells.csv`). The tolerance is the convergence study's: the 28-cell bisection
-//! bracket widened on both sides by the change of v_cr from 28 to 36 cells (the estimate of the
-//! 28-cell value's discretisation error), i.e. the bisection tolerance plus that error. The test
-//! runs the two speeds at the widened bracket's ends and asks the lower not to deposit and the
-//! upper to deposit (then a change of outcome, v_cr, lies between them), and the top of the
-//! searched range to deposit (no upper end has appeared there).
+//! calibrated sphere (`studies/al-steel-window-balsara-rz-calibrated.toml`, at the resolution the
+//! study names). Its page `reports/al-steel-window-balsara-rz-calibrated/` records the window
+//! searched at the study's resolution (`window.json`) and judged runs at the same threshold one
+//! resolution finer (`probes_{N}_cells.csv`, the next rung of [`LADDER`]). The tolerance is the
+//! convergence study's: the study's bisection bracket widened on both sides by the change of v_cr
+//! to the finer resolution (the estimate of its discretisation error), i.e. the bisection
+//! tolerance plus that error. The test runs the two speeds at the widened bracket's ends and asks
+//! the lower not to deposit and the upper to deposit (then a change of outcome, v_cr, lies between
+//! them), and the top of the searched range to deposit.
 //!
 //! **Change detectors** (the three `…_has_not_moved` tests): `reports/<study>/window.json` records
 //! v_cr and v_max of the seed's plane-strain studies at their own resolution; each test recomputes
@@ -76,7 +76,10 @@ fn bracket(runs: &[(f64, bool)]) -> (f64, f64) {
     (below, above)
 }
 
-/// v_cr of the calibrated sphere at its 28 cells has not moved by more than the convergence
+/// The resolutions (cells across the particle) of the page's judged runs, `probes_{N}_cells.csv`.
+const LADDER: [usize; 4] = [20, 28, 36, 44];
+
+/// v_cr of the calibrated sphere at its resolution has not moved by more than the convergence
 /// study's error plus the bisection tolerance, and the top of its range still deposits.
 #[test]
 fn calibrated_sphere_v_cr_holds_within_its_convergence_tolerance() {
@@ -87,7 +90,8 @@ fn calibrated_sphere_v_cr_holds_within_its_convergence_tolerance() {
     let threshold = s.cohesive_zone().and_then(|z| z.activation).map(|a| a.threshold).expect("a gated zone");
     // The study's window at its own resolution, searched by `coldspray window`.
     let recorded: serde_json::Value = serde_json::from_str(&page_file("window.json")).unwrap();
-    assert_eq!(recorded["particles_per_diameter"].as_u64(), Some(s.particles_per_diameter() as u64));
+    let cells = s.particles_per_diameter();
+    assert_eq!(recorded["particles_per_diameter"].as_u64(), Some(cells as u64));
     let runs: Vec<(f64, bool)> = recorded["evaluations"]
         .as_array()
         .unwrap()
@@ -95,8 +99,9 @@ fn calibrated_sphere_v_cr_holds_within_its_convergence_tolerance() {
         .map(|e| (e["speed_m_per_s"].as_f64().unwrap(), e["outcome"] == "deposited"))
         .collect();
     let (below, above) = bracket(&runs);
-    // The same study one resolution finer (36 cells), judged runs at the same threshold.
-    let probes = page_file("probes_36_cells.csv");
+    // The same study one resolution finer, judged runs at the same threshold.
+    let finer_cells = LADDER.into_iter().find(|&n| n > cells as usize).expect("a finer resolution on the page");
+    let probes = page_file(&format!("probes_{finer_cells}_cells.csv"));
     let header: Vec<&str> = probes.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name} column"));
     let (t, v, o) = (col("activation_threshold_pa_s"), col("speed_m_per_s"), col("outcome"));
@@ -107,19 +112,20 @@ fn calibrated_sphere_v_cr_holds_within_its_convergence_tolerance() {
         .filter(|f| f[t].parse::<f64>().unwrap() == threshold)
         .map(|f| (f[v].parse().unwrap(), f[o] == "deposited"))
         .collect();
-    let (b36, a36) = bracket(&finer);
-    let (v28, v36) = (0.5 * (below + above), 0.5 * (b36 + a36));
-    let error = (v36 - v28).abs();
+    let (finer_below, finer_above) = bracket(&finer);
+    let (v_here, v_finer) = (0.5 * (below + above), 0.5 * (finer_below + finer_above));
+    let error = (v_finer - v_here).abs();
     let (lo, hi, top) = (below - error, above + error, s.window.to_m_per_s);
     let outcomes: Vec<(f64, Outcome)> = [lo, hi, top]
         .par_iter()
         .map(|&v| (v, impact::run(s.plan_at_speed(v).unwrap(), &s.criteria).unwrap().outcome))
         .collect();
     let msg = format!(
-        "recorded v_cr {v28:.1} m/s (bracket {below:.1}–{above:.1}), {v36:.1} one resolution finer; \
+        "recorded v_cr {v_here:.1} m/s at {cells} cells (bracket {below:.1}–{above:.1}), {v_finer:.1} at \
+         {finer_cells}; \
          checked at {lo:.1} and {hi:.1} m/s: {outcomes:?}"
     );
     assert_ne!(outcomes[0].1, Outcome::Deposited, "v_cr fell below its tolerance: {msg}");
     assert_eq!(outcomes[1].1, Outcome::Deposited, "v_cr rose above its tolerance: {msg}");
-    assert_eq!(outcomes[2].1, Outcome::Deposited, "an upper end appeared below {top} m/s: {msg}");
+    assert_eq!(outcomes[2].1, Outcome::Deposited, "the top of the range, {top} m/s, no longer deposits: {msg}");
 }
