@@ -97,8 +97,8 @@ pub struct Workspace {
     pub corrected_stress: Vec<Mat2>,
     /// σ_i : L_i / ρ_i per particle (W/kg).
     pub stress_power: Vec<f64>,
-    /// Volume V_i = m_i/ρ_i per particle (m² per m of depth; μ_i/ρ_i with the areal mass in
-    /// RZ), once per stage for the pair sums that use it.
+    /// Volume V_i = m_i/ρ_i per particle (m², a volume per m of depth; μ_i/ρ_i with the areal
+    /// mass in RZ), once per stage for the pair sums that use it.
     pub volume: Vec<f64>,
     /// Artificial stress R and the kernel value at the current spacing per particle; present
     /// when the term is on.
