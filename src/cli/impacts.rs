@@ -5,7 +5,7 @@ use super::{CliError, ExecutorArgs, OutArgs, Parallelism, SceneArgs, input, repo
 use crate::output;
 use crate::study::executor::Task;
 use crate::study::impact::{self, ImpactResult};
-use crate::study::{slurm, table, window};
+use crate::study::{bisect, slurm, table, window};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::Path;
@@ -37,6 +37,60 @@ pub fn window(args: &SceneArgs, out: &OutArgs, executor: &ExecutorArgs, quiet: b
         dir.display()
     );
     for n in &w.notes {
+        eprintln!("note: {n}");
+    }
+    Ok(())
+}
+
+/// Bisection of the outcome over one scene value: bisect.json and evaluations.csv (the impact
+/// table with the value in a first column named by the parameter's path).
+pub fn bisect(
+    args: &SceneArgs,
+    settings: &bisect::Settings,
+    out: &OutArgs,
+    executor: &ExecutorArgs,
+    quiet: bool,
+) -> Result<(), CliError> {
+    let study = args.study()?;
+    settings.check(&study)?;
+    let executor = executor.executor(&study.name, Parallelism::Across)?;
+    let dir = out.prepare(&study.name, "bisect", &["bisect.json", "evaluations.csv"])?;
+    let start = Instant::now();
+    let bar = spinner(quiet, &format!("bisecting {} at {} m/s", settings.parameter, settings.speed_m_per_s));
+    let result = bisect::run_on(&study, settings, executor.as_ref(), &|v, r| {
+        super::say(
+            &bar,
+            format!("  {} = {v}: {:?}, {} steps, {:.1} s", settings.parameter, r.outcome, r.steps, r.wall_time_s),
+        )
+    });
+    bar.finish_and_clear();
+    let b = result?;
+    let file = bisect::file(&study, settings, &b, start.elapsed().as_secs_f64());
+    output::write_json(&dir.join("bisect.json"), &file)?;
+    let csv = dir.join("evaluations.csv");
+    let results: Vec<ImpactResult> = b.evaluations.iter().map(|p| p.result.clone()).collect();
+    let err =
+        |e: polars::prelude::PolarsError| output::OutputError::Table { path: csv.clone(), message: e.to_string() };
+    let mut df = table::impacts(&results).map_err(err)?;
+    let values: Vec<f64> = b.evaluations.iter().map(|p| p.value).collect();
+    df.insert_column(0, polars::prelude::Column::new(settings.parameter.as_str().into(), values)).map_err(err)?;
+    table::write_csv(&mut df, &csv, 6).map_err(err)?;
+    match (b.value, b.bracket) {
+        (Some(v), Some((lo, hi))) => eprintln!(
+            "{}: {} = {v} ± {} (at {} m/s: {} at {lo}, {} at {hi}; {} runs, {:.0} s); results in {}",
+            study.name,
+            settings.parameter,
+            0.5 * (hi - lo),
+            settings.speed_m_per_s,
+            b.evaluations.iter().find(|p| p.value == lo).map_or("", |p| p.result.outcome.name()),
+            b.evaluations.iter().find(|p| p.value == hi).map_or("", |p| p.result.outcome.name()),
+            b.evaluations.len(),
+            file.wall_time_s,
+            dir.display()
+        ),
+        _ => eprintln!("{}: no change of outcome in the range; results in {}", study.name, dir.display()),
+    }
+    for n in &b.notes {
         eprintln!("note: {n}");
     }
     Ok(())

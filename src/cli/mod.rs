@@ -242,6 +242,40 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Bisect the judged outcome over one scene value at one impact speed: the value at which
+    /// the impact changes between deposited and not (e.g. the activation threshold that puts v_cr
+    /// at a target speed); writes bisect.json and evaluations.csv to --out.
+    Bisect {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Dotted scene path of the value to bisect (see `coldspray params`), e.g.
+        /// contact.cohesive_zone.activation.threshold.
+        #[arg(long, value_name = "PATH")]
+        parameter: String,
+        /// Impact speed of every run (m/s).
+        #[arg(long, value_name = "M_PER_S")]
+        speed: f64,
+        /// Lower end of the range searched (the parameter's unit).
+        #[arg(long)]
+        from: f64,
+        /// Upper end of the range searched (the parameter's unit).
+        #[arg(long)]
+        to: f64,
+        /// Half-width of the final bracket (the parameter's unit).
+        #[arg(long)]
+        tolerance: f64,
+        /// Interior points judged side by side in each round (1: bisection; 2 on two cores
+        /// shrinks the bracket threefold a round).
+        #[arg(long, default_value_t = 1)]
+        per_round: usize,
+        #[command(flatten)]
+        output: OutArgs,
+        #[command(flatten)]
+        executor: ExecutorArgs,
+        /// No progress display.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run a list of impact speeds and tabulate the outcomes (CSV and Parquet in --out).
     Sweep {
         #[command(flatten)]
@@ -456,6 +490,11 @@ pub fn main() -> i32 {
             run::run(&scene, &output, &checkpoint, threads, quiet)
         }
         Command::Window { scene, output, executor, quiet } => impacts::window(&scene, &output, &executor, quiet),
+        Command::Bisect { scene, parameter, speed, from, to, tolerance, per_round, output, executor, quiet } => {
+            let settings =
+                crate::study::bisect::Settings { parameter, speed_m_per_s: speed, from, to, tolerance, per_round };
+            impacts::bisect(&scene, &settings, &output, &executor, quiet)
+        }
         Command::Sweep { scene, from, to, step, output, parallel, executor, quiet } => {
             impacts::sweep(&scene, (from, to, step), &output, parallel, &executor, quiet)
         }

@@ -659,6 +659,16 @@ pub fn settable(scene: &Scene, path: &str) -> Result<(f64, f64), String> {
     Ok((meta.min, meta.max))
 }
 
+/// Unit of the value at dotted `path` (a scene value of [`PARAMS`] or a material override
+/// `materials.<name>.<key>`), as `coldspray params` lists it; `None` for a path neither names.
+pub fn unit(path: &str) -> Option<&'static str> {
+    if let Some(meta) = PARAMS.iter().find(|m| m.path == path) {
+        return Some(meta.unit);
+    }
+    let key = path.strip_prefix("materials.")?.split_once('.')?.1;
+    MATERIAL_PARAMS.iter().find(|m| m.key == override_key(key)).map(|m| m.unit)
+}
+
 /// Write `value` at dotted `path` into `scene`, through the same table that validates it: the
 /// path must be [`settable`], the value inside its range and, for an integer field, an integer.
 /// The scene as a whole is validated again when it is resolved.

@@ -2,6 +2,7 @@
 //! comparisons, convergence, stability, benchmarks.
 
 pub mod bench;
+pub mod bisect;
 pub mod case_a;
 pub mod converge;
 pub mod executor;

@@ -1,5 +1,6 @@
 mod analytic;
 mod axisymmetric;
+mod bisect;
 mod calibration;
 mod cohesion;
 pub mod common;
