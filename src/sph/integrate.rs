@@ -29,9 +29,10 @@
 //! 8.7e-4 of KE0, midpoint at C = 0.3: 1.2e-3) with shapes within 0.1 % of the midpoint rule's.
 //! With the vector lanes a step costs 0.58 of a midpoint step (session 18, one thread): at
 //! C = 0.25 it runs to 250 ns (energy error 2.4e-3 of KE0, shapes within 0.06 %) in 0.71 of the
-//! midpoint rule's time at 0.3 (RZ twin: 0.69), at 0.275 its energy error is already 7.8e-3 and at
-//! 0.3 it diverges at 78 ns (energy budget): ahead on cost, but with no margin to its stability
-//! limit the midpoint rule stays the default. Tried and dropped: a staggered
+//! midpoint rule's time at 0.3, at 0.275 its energy error is already 7.8e-3 and at 0.3 it
+//! diverges. The midpoint rule runs Case A at 0.4 (in 0.73 of its time at 0.3) and breaks between
+//! 0.4 and 0.5: at the same distance below their limits the two cost the same per simulated time,
+//! so the midpoint rule stays the default. Tried and dropped: a staggered
 //! (central-difference) variant that updates stress and density from the half-step velocity
 //! before the forces (stable on the oscillator, but with the corrected-gradient operator taken
 //! at x_{n+1} its Case A shapes converged only at first order in Δt: flattening error 5.0e-3 /
