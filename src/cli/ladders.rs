@@ -288,12 +288,14 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
         say(
             &bar,
             format!(
-                "{} thread(s): {} particles, {} list pairs, {:.0} pair visits per step, {:.3e} particle-steps/s, {:.3e} pair visits/s, resident set grew by {} bytes over the steps",
+                "{} thread(s): {} particles, {} list pairs, {:.0} pair visits per step, {:.3e} particle-steps/s ({} per CPU second; {} of the machine's CPU time stolen), {:.3e} pair visits/s, resident set grew by {} bytes over the steps",
                 t.threads,
                 main.particles,
                 main.list_pairs,
                 main.pair_visits_per_step,
                 t.particle_steps_per_s,
+                t.particle_steps_per_cpu_s.map_or("?".into(), |r| format!("{r:.3e}")),
+                t.steal_fraction.map_or("?".into(), |f| format!("{:.1} %", 100.0 * f)),
                 t.pair_visits_per_s,
                 t.rss_growth_bytes.map_or("?".into(), |b| b.to_string())
             ),

@@ -13,6 +13,15 @@
 //! Memory: the process's peak resident set (VmHWM of `/proc/self/status`, Linux) over the
 //! particle count, and, per timing, how much the resident set grew between its first and last
 //! step (zero when a long run does not grow).
+//!
+//! CPU time beside wall time (Linux): the run time of the timing pool's threads over a timing
+//! (the first field of each thread's `/proc/thread-self/schedstat`, in ns, read on every thread
+//! of the pool before and after), and the share of the machine's CPU time stolen by the
+//! hypervisor meanwhile (the `steal` column of `/proc/stat`'s `cpu` line). Wall time also counts
+//! the time the threads waited for a core (other processes, other tenants); the CPU time does not,
+//! so a timing disturbed by a neighbour can be told apart from a slower code. Idle pool threads
+//! spin a little before they sleep, and that counts: at several threads the CPU time is an upper
+//! bound on the work.
 
 use super::impact;
 use crate::sph::{Plan, Simulation};
@@ -31,6 +40,14 @@ pub struct Timing {
     /// Resident set after the last timed step minus after the first (bytes; `None` where
     /// `/proc/self/status` cannot be read): what the step loop itself keeps allocating.
     pub rss_growth_bytes: Option<i64>,
+    /// CPU time of the timing pool's threads over the timed steps (s; `None` where
+    /// `/proc/thread-self/schedstat` cannot be read).
+    pub cpu_seconds: Option<f64>,
+    /// Particle-steps per CPU second (particles × steps / `cpu_seconds`).
+    pub particle_steps_per_cpu_s: Option<f64>,
+    /// Share of the machine's CPU time stolen by the hypervisor during the timing (0–1; `None`
+    /// where `/proc/stat` cannot be read).
+    pub steal_fraction: Option<f64>,
 }
 
 /// Timings of one state at several thread counts.
@@ -68,12 +85,35 @@ fn proc_status_bytes(field: &str) -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// Run time of the calling thread so far (ns), from `/proc/thread-self/schedstat`.
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// Run time of the threads of `pool` so far (s), summed over the pool.
+fn pool_cpu_seconds(pool: &rayon::ThreadPool) -> Option<f64> {
+    let each: Vec<Option<u64>> = pool.broadcast(|_| thread_cpu_ns());
+    each.into_iter().sum::<Option<u64>>().map(|ns| ns as f64 * 1e-9)
+}
+
+/// (steal, total) CPU time of the machine so far (clock ticks), from `/proc/stat`'s `cpu` line.
+fn machine_steal_and_total() -> Option<(u64, u64)> {
+    let text = std::fs::read_to_string("/proc/stat").ok()?;
+    let line = text.lines().find(|l| l.starts_with("cpu "))?;
+    let ticks: Vec<u64> = line.split_whitespace().skip(1).map(|t| t.parse().ok()).collect::<Option<_>>()?;
+    // user nice system idle iowait irq softirq steal [guest guest_nice, already in user and nice]
+    let steal = *ticks.get(7)?;
+    Some((steal, ticks.iter().take(8).sum()))
+}
+
 /// Step `start` `steps` times on `threads` threads.
 pub fn time_steps(start: &Simulation, steps: u64, threads: usize) -> Result<(Timing, f64), String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
     let mut sim = start.clone();
     let before = sim.counters.same_pair_visits + sim.counters.cross_pair_visits;
     let mut rss_after_first = None;
+    let (cpu_before, machine_before) = (pool_cpu_seconds(&pool), machine_steal_and_total());
     let seconds = pool.install(|| {
         let t0 = Instant::now();
         for k in 0..steps {
@@ -84,6 +124,10 @@ pub fn time_steps(start: &Simulation, steps: u64, threads: usize) -> Result<(Tim
         }
         Ok::<f64, crate::sph::SimulationError>(t0.elapsed().as_secs_f64())
     });
+    let cpu_seconds = cpu_before.zip(pool_cpu_seconds(&pool)).map(|(a, b)| b - a);
+    let steal_fraction = machine_before
+        .zip(machine_steal_and_total())
+        .and_then(|((s0, t0), (s1, t1))| (t1 > t0).then(|| (s1 - s0) as f64 / (t1 - t0) as f64));
     let rss_growth_bytes = rss_after_first.zip(proc_status_bytes("VmRSS:")).map(|(a, b)| b as i64 - a as i64);
     let seconds = seconds.map_err(|e| e.to_string())?;
     let visits = (sim.counters.same_pair_visits + sim.counters.cross_pair_visits - before) as f64;
@@ -96,6 +140,9 @@ pub fn time_steps(start: &Simulation, steps: u64, threads: usize) -> Result<(Tim
         particle_steps_per_s: n * steps as f64 / seconds,
         pair_visits_per_s: visits / seconds,
         rss_growth_bytes,
+        cpu_seconds,
+        particle_steps_per_cpu_s: cpu_seconds.filter(|&c| c > 0.0).map(|c| n * steps as f64 / c),
+        steal_fraction,
     };
     Ok((timing, visits / steps as f64))
 }

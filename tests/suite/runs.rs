@@ -334,3 +334,18 @@ fn bench_reports_memory_per_particle() {
     assert!(bench["timings"][0]["rss_growth_bytes"].is_i64(), "{}", bench["timings"][0]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `bench` reports CPU time beside wall time: on Linux both are there, the CPU time of a
+/// one-thread pool over its timing is positive and cannot exceed the timing's wall time (plus
+/// 10 ms for the reads around it), and the stolen share is a fraction. Case A at 8 cells, 3 steps.
+#[test]
+fn bench_reports_cpu_time_no_larger_than_wall_time() {
+    let plan = common::plan(CASE_A, &["resolution.particles_per_diameter=8"]);
+    let b = coldspray::study::bench::bench_plan(plan, 20e-9, 3, &[1]).unwrap();
+    let t = &b.timings[0];
+    let cpu = t.cpu_seconds.expect("Linux has /proc/thread-self/schedstat");
+    assert!(cpu > 0.0 && cpu <= t.seconds + 0.01, "CPU {cpu} s against wall {} s", t.seconds);
+    let steal = t.steal_fraction.expect("Linux has /proc/stat");
+    assert!((0.0..=1.0).contains(&steal), "steal {steal}");
+    assert_eq!(t.particle_steps_per_cpu_s, Some(b.particles as f64 * 3.0 / cpu));
+}
