@@ -24,7 +24,7 @@ pub fn window(args: &SceneArgs, out: &OutArgs, executor: &ExecutorArgs, quiet: b
     // The same window.json as `report` writes.
     let file = window::file(&study, &w, start.elapsed().as_secs_f64());
     output::write_json(&dir.join("window.json"), &file)?;
-    write_table(&dir.join("evaluations.csv"), None, &w.evaluations)?;
+    write_table(&dir.join("evaluations.csv"), None, None, &w.evaluations)?;
     let show =
         |v: Option<f64>| v.map_or("none in range".to_string(), |v| format!("{v:.1} ± {:.1} m/s", w.tolerance_m_per_s));
     eprintln!(
@@ -67,14 +67,9 @@ pub fn bisect(
     let b = result?;
     let file = bisect::file(&study, settings, &b, start.elapsed().as_secs_f64());
     output::write_json(&dir.join("bisect.json"), &file)?;
-    let csv = dir.join("evaluations.csv");
     let results: Vec<ImpactResult> = b.evaluations.iter().map(|p| p.result.clone()).collect();
-    let err =
-        |e: polars::prelude::PolarsError| output::OutputError::Table { path: csv.clone(), message: e.to_string() };
-    let mut df = table::impacts(&results).map_err(err)?;
     let values: Vec<f64> = b.evaluations.iter().map(|p| p.value).collect();
-    df.insert_column(0, polars::prelude::Column::new(settings.parameter.as_str().into(), values)).map_err(err)?;
-    table::write_csv(&mut df, &csv, 6).map_err(err)?;
+    write_table(&dir.join("evaluations.csv"), None, Some((&settings.parameter, &values)), &results)?;
     match (b.value, b.bracket) {
         (Some(v), Some((lo, hi))) => eprintln!(
             "{}: {} = {v} ± {} (at {} m/s: {} at {lo}, {} at {hi}; {} runs, {:.0} s); results in {}",
@@ -96,10 +91,12 @@ pub fn bisect(
     Ok(())
 }
 
-/// The impact table (CSV, and Parquet when asked) of judged runs.
+/// The impact table (CSV, and Parquet when asked) of judged runs, with `lead` (a column's name
+/// and one value per run) as its first column when given.
 pub(super) fn write_table(
     csv: &Path,
     parquet: Option<&Path>,
+    lead: Option<(&str, &[f64])>,
     results: &[ImpactResult],
 ) -> Result<(), output::OutputError> {
     let err = |path: &Path| {
@@ -107,6 +104,9 @@ pub(super) fn write_table(
         move |e: polars::prelude::PolarsError| output::OutputError::Table { path, message: e.to_string() }
     };
     let mut df = table::impacts(results).map_err(err(csv))?;
+    if let Some((name, values)) = lead {
+        df.insert_column(0, polars::prelude::Column::new(name.into(), values)).map_err(err(csv))?;
+    }
     table::write_csv(&mut df, csv, 6).map_err(err(csv))?;
     if let Some(p) = parquet {
         table::write_parquet(&mut df, p).map_err(err(p))?;
@@ -141,7 +141,7 @@ pub fn sweep(
     });
     bar.finish_and_clear();
     let results = results?;
-    write_table(&dir.join("sweep.csv"), Some(&dir.join("sweep.parquet")), &results)?;
+    write_table(&dir.join("sweep.csv"), Some(&dir.join("sweep.parquet")), None, &results)?;
     eprintln!(
         "{}: {} speeds in {:.0} s; results in {}",
         study.name,

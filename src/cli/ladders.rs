@@ -190,7 +190,7 @@ pub fn converge_window(
             ),
         );
         // Each level's runs as soon as it ends, so that an interrupted ladder keeps what it did.
-        super::impacts::write_table(&dir.join(format!("evaluations_{n}_cells.csv")), None, &w.evaluations)?;
+        super::impacts::write_table(&dir.join(format!("evaluations_{n}_cells.csv")), None, None, &w.evaluations)?;
         levels.push(window::WindowLevel::new(*n, &w, wall));
     }
     bar.finish_and_clear();

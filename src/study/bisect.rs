@@ -141,16 +141,10 @@ pub fn search<E>(s: &Settings, eval: &dyn Fn(&[f64]) -> Result<Vec<ImpactResult>
             "the outcome changes {changes} times over the values judged: not monotone here; the first change from below among the points judged in each round is reported"
         ));
     }
-    for (outcome, what) in [
-        (Outcome::Detached, "detached (no bond left and not leaving: not deposited)"),
-        (Outcome::Undecided, "undecided at the decision cap (counted as not deposited)"),
-    ] {
-        let values: Vec<String> =
-            evaluations.iter().filter(|p| p.result.outcome == outcome).map(|p| format!("{}", p.value)).collect();
-        if !values.is_empty() {
-            notes.push(format!("{what}: at {}", values.join(", ")));
-        }
-    }
+    notes.extend(super::window::other_outcome_notes(
+        evaluations.iter().map(|p| (p.result.outcome, format!("{}", p.value))),
+        "",
+    ));
     Ok(Bisection {
         value: Some(0.5 * (lo.value + hi.value)),
         bracket: Some((lo.value, hi.value)),

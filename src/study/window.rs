@@ -162,17 +162,10 @@ pub fn search<E>(
     let [cr_runs, max_runs] = runs;
     let mut evaluations: Vec<ImpactResult> = scan.into_iter().chain(cr_runs).chain(max_runs).collect();
     evaluations.sort_by(|a, b| a.speed_m_per_s.total_cmp(&b.speed_m_per_s));
-    // Runs that did not end as a deposit or a rebound, named in the notes.
-    for (outcome, what) in [
-        (Outcome::Detached, "detached (no bond left and not leaving: not deposited)"),
-        (Outcome::Undecided, "undecided at the decision cap (counted as not deposited when bracketing)"),
-    ] {
-        let speeds: Vec<String> =
-            evaluations.iter().filter(|r| r.outcome == outcome).map(|r| format!("{:.1}", r.speed_m_per_s)).collect();
-        if !speeds.is_empty() {
-            notes.push(format!("{what}: {} m/s", speeds.join(", ")));
-        }
-    }
+    notes.extend(other_outcome_notes(
+        evaluations.iter().map(|r| (r.outcome, format!("{:.1}", r.speed_m_per_s))),
+        " m/s",
+    ));
     Ok(Window {
         v_cr_m_per_s: v_cr,
         v_max_m_per_s: v_max,
@@ -181,6 +174,22 @@ pub fn search<E>(
         evaluations,
         notes,
     })
+}
+
+/// Notes naming the runs that ended neither deposited nor rebounded, one per kind: each run given
+/// as (outcome, label), the labels of a kind listed after its description and `unit`. Shared by
+/// the window search and `bisect`, which both count these runs as not deposited.
+pub(crate) fn other_outcome_notes(runs: impl Iterator<Item = (Outcome, String)> + Clone, unit: &str) -> Vec<String> {
+    [
+        (Outcome::Detached, "detached (no bond left and not leaving: not deposited)"),
+        (Outcome::Undecided, "undecided at the decision cap (counted as not deposited when bracketing)"),
+    ]
+    .into_iter()
+    .filter_map(|(outcome, what)| {
+        let labels: Vec<String> = runs.clone().filter(|(o, _)| *o == outcome).map(|(_, l)| l).collect();
+        (!labels.is_empty()).then(|| format!("{what}: {}{unit}", labels.join(", ")))
+    })
+    .collect()
 }
 
 /// Signed margin of a judged run, continuous across the change of outcome: positive when it
