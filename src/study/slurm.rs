@@ -377,13 +377,13 @@ pub fn run_task(path: &Path, threads: usize) -> Result<TaskEnd, String> {
         loop {
             if usr1.load(Ordering::SeqCst) || term.load(Ordering::SeqCst) {
                 checkpoint::write(&ck_file, &running.checkpoint()).map_err(|e| e.to_string())?;
+                // Printed before the requeue is asked for: `scontrol requeue` can stop this
+                // process before it returns, and a line after it would then be lost (CI saw it).
+                eprintln!("{}: stopped at step {} by a signal; checkpoint written", path.display(), running.step());
                 let requeued = usr1.load(Ordering::SeqCst) && requeue_self();
-                eprintln!(
-                    "{}: stopped at step {} by a signal; checkpoint written{}",
-                    path.display(),
-                    running.step(),
-                    if requeued { ", requeued" } else { "" }
-                );
+                if requeued {
+                    eprintln!("{}: requeued", path.display());
+                }
                 return Ok(Some(TaskEnd::Stopped { requeued }));
             }
             match running.advance() {
@@ -416,6 +416,7 @@ pub fn run_task(path: &Path, threads: usize) -> Result<TaskEnd, String> {
 /// under load: the job was requeued and continued, but the log said it was not).
 fn requeue_self() -> bool {
     let Ok(job) = std::env::var("SLURM_JOB_ID") else { return false };
+    eprintln!("asking Slurm to requeue job {job}");
     match Command::new("scontrol").args(["requeue", &job]).output() {
         Ok(out) if out.status.success() || out.status.code().is_none() => true,
         Ok(out) => {

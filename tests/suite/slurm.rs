@@ -249,7 +249,11 @@ fn slurm_task_stopped_at_its_time_limit_continues_from_its_checkpoint() {
     let r = driver.unwrap();
     let log =
         std::fs::read_to_string(std::fs::read_dir(dir.join("logs")).unwrap().next().unwrap().unwrap().path()).unwrap();
-    assert!(log.contains("checkpoint written, requeued"), "{log}");
+    // Only the lines written before `scontrol requeue` is called are certain to reach the log
+    // (the requeue can stop the task before it prints its answer); that it was requeued is
+    // shown by the continuation and the single submission below.
+    assert!(log.contains("checkpoint written"), "{log}");
+    assert!(log.contains("asking Slurm to requeue job"), "{log}");
     assert!(log.contains("continuing from its checkpoint"), "{log}");
     // The requeued job finished the task: the driver did not submit it a second time while the
     // requeue was in progress (it once did, and two jobs continued the same checkpoint).
