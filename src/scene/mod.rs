@@ -275,6 +275,12 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                 .into(),
         ));
     }
+    if !axisymmetric && !scene.axis_guard.is_kernel() {
+        return Err(invalid(
+            "axis_guard",
+            "the axis guard exists in axisymmetric scenes only; allowed here: \"kernel\" (or leave it out)".into(),
+        ));
+    }
     if axisymmetric && (ppd % 2 != 0 || nx % 2 != 0) {
         return Err(invalid(
             "resolution.particles_per_diameter",
@@ -367,6 +373,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         name: scene.name.clone(),
         geometry: scene.geometry,
         axis_images: scene.axis_images,
+        axis_guard: scene.axis_guard,
         smoothing_length_m: h,
         bodies,
         time: plan::TimeControl {

@@ -23,6 +23,10 @@ pub struct Scene {
     /// carries in the stress sums (see `sph::plan::AxisImages`).
     #[serde(default, skip_serializing_if = "crate::sph::plan::AxisImages::is_reflected")]
     pub axis_images: crate::sph::plan::AxisImages,
+    /// Axisymmetric scenes: `kernel` (the default; a ring may come to 0.05 h of the axis) or
+    /// `ring` (no nearer than its own cross-section allows; see `sph::plan::AxisGuard`).
+    #[serde(default, skip_serializing_if = "crate::sph::plan::AxisGuard::is_kernel")]
+    pub axis_guard: crate::sph::plan::AxisGuard,
     pub particle: Particle,
     /// The body the particle strikes; a scene has this or a `[wall]`, not both.
     pub substrate: Option<Substrate>,

@@ -398,6 +398,7 @@ impl Simulation {
                 end_time_s: self.plan.time.end_time_s,
             });
         }
+        self.ring_collisions();
         let dt = match self.plan.time.integrator {
             Integrator::Midpoint => self.midpoint_step()?,
             Integrator::Leapfrog => self.leapfrog_step()?,
@@ -875,9 +876,6 @@ impl Simulation {
                 *v = saved.v[i] + rates.dv_dt[i] * dt;
             }
         });
-        if moving {
-            self.axis_guard();
-        }
         let (state, saved, rates) = (&mut self.particles.state, &self.saved, &self.rates);
         state.rho.par_iter_mut().enumerate().for_each(|(i, r)| *r = saved.rho[i] + dt * rates.drho_dt[i]);
         state.e.par_iter_mut().enumerate().for_each(|(i, e)| *e = saved.e[i] + dt * rates.de_dt[i]);
@@ -886,6 +884,9 @@ impl Simulation {
         self.update_strength(dt, &rho);
         self.particles.state.rho = rho;
         self.plastic_heating();
+        if moving {
+            self.axis_guard();
+        }
     }
 
     /// Counted as `Plan::passes` declares them (a test holds the two together).
@@ -970,25 +971,63 @@ impl Simulation {
     }
 
     /// Axisymmetric plans: no ring may reach the axis (its areal mass m/(2π r) would blow up): a
-    /// particle that comes within the regularisation length of it is put back there, its radial
-    /// velocity no longer inward (as Spheral does within 0.1 h).
+    /// particle that comes nearer than the plan's [`AxisGuard`](super::plan::AxisGuard) allows is
+    /// put back on the bound. Under the kernel bound its radial velocity is also made no longer
+    /// inward (as Spheral does within 0.1 h); under the ring bound only its position is put back
+    /// (by at most Δt² a_r within a step, done without work), and the velocity is stopped at the
+    /// start of the next step by [`Simulation::ring_collisions`], where the energy it carries can
+    /// be kept: stopping it inside a midpoint step would change the velocity the step's work is
+    /// done with.
     fn axis_guard(&mut self) {
         if self.plan.geometry != super::plan::Geometry::Axisymmetric {
             return;
         }
-        let guard = super::terms::hoop::AXIS_GUARD * self.kernel.h;
-        let state = &mut self.particles.state;
-        let hits = state
-            .x
+        let kernel_bound = super::terms::hoop::AXIS_GUARD * self.kernel.h;
+        let ring = self.plan.axis_guard == super::plan::AxisGuard::Ring;
+        let Particles { state, m, .. } = &mut self.particles;
+        let State { x, v, rho, .. } = state;
+        let hits = x
             .par_iter_mut()
-            .zip(&mut state.v)
-            .filter(|(x, _)| x.x < guard)
-            .map(|(x, v)| {
-                x.x = guard;
-                v.x = v.x.max(0.0);
+            .zip(v.par_iter_mut())
+            .enumerate()
+            .filter(|(i, (x, _))| x.x < if ring { ring_bound(m[*i], rho[*i], kernel_bound) } else { kernel_bound })
+            .map(|(i, (x, v))| {
+                if ring {
+                    x.x = ring_bound(m[i], rho[i], kernel_bound);
+                } else {
+                    x.x = kernel_bound;
+                    v.x = v.x.max(0.0);
+                }
             })
             .count();
         self.counters.axis_guard_hits += hits as u64;
+    }
+
+    /// Under the ring bound of the axis guard, at the start of a step: a ring on its bound that
+    /// moves inward meets its mirror image in a perfectly inelastic collision (radial momentum is
+    /// zero by symmetry). Its radial velocity is stopped and its kinetic energy ½ v_r² added to e
+    /// and, over c_p, to T, so kinetic plus internal energy are unchanged; the step then runs on
+    /// the stopped state, and the midpoint rule's own energy balance is untouched.
+    fn ring_collisions(&mut self) {
+        if self.plan.geometry != super::plan::Geometry::Axisymmetric
+            || self.plan.axis_guard != super::plan::AxisGuard::Ring
+        {
+            return;
+        }
+        let kernel_bound = super::terms::hoop::AXIS_GUARD * self.kernel.h;
+        let Particles { state, m, body, bodies, .. } = &mut self.particles;
+        let State { x, v, rho, e, temperature, .. } = state;
+        for i in 0..x.len() {
+            if v[i].x < 0.0 && x[i].x <= ring_bound(m[i], rho[i], kernel_bound) {
+                let heat = 0.5 * v[i].x * v[i].x;
+                v[i].x = 0.0;
+                e[i] += heat;
+                if let Some(t) = temperature.as_mut() {
+                    t[i] += heat / bodies[body[i] as usize].material.thermal.specific_heat_j_per_kg_k;
+                }
+                self.counters.axis_guard_hits += 1;
+            }
+        }
     }
 
     /// Look for the first particle in a non-physical state.
@@ -1033,6 +1072,13 @@ impl Simulation {
             }),
         }
     }
+}
+
+/// The ring bound of the axis guard (m): the radius (m/(8π ρ))^(1/3) at which a ring of mass `m`
+/// (kg) and density `rho` (kg/m³) has its own meridional cross-section touch the axis (see
+/// `AxisGuard::Ring`), and never below the kernel bound `kernel_bound` (m).
+fn ring_bound(m: f64, rho: f64, kernel_bound: f64) -> f64 {
+    kernel_bound.max((m / (8.0 * std::f64::consts::PI * rho)).cbrt())
 }
 
 /// Whether an update moves the positions (midpoint stages) or keeps them (leapfrog kicks).

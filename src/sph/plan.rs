@@ -376,6 +376,29 @@ impl AxisImages {
     }
 }
 
+/// Axisymmetric plans: how close to the axis a ring particle may come (see `Simulation::axis_guard`).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum AxisGuard {
+    /// r ≥ 0.05 h (`hoop::AXIS_GUARD`), the regularisation length of 1/r: a bound on the
+    /// arithmetic, which lets a ring shrink to a fraction of its own size.
+    #[default]
+    Kernel,
+    /// r ≥ (m/(8π ρ))^(1/3), the radius at which the ring's own meridional cross-section
+    /// A = m/(2π r ρ), taken as a square of side √A, touches the axis (r = √A/2): nearer, the
+    /// ring would stand for material beyond the axis, which its mirror image stands for. The
+    /// first lattice column (r = Δp/2, A = Δp²) lies on this bound at ρ0. The inward radial
+    /// motion stopped there is turned into heat, so the energy budget stays closed.
+    Ring,
+}
+
+impl AxisGuard {
+    /// Whether this is the default (kernel) choice; plans leave it out of their JSON then.
+    pub fn is_kernel(&self) -> bool {
+        *self == AxisGuard::Kernel
+    }
+}
+
 /// The resolved plan of one simulation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Plan {
@@ -384,6 +407,9 @@ pub struct Plan {
     /// Axisymmetric plans: the radius of the mirror images in the stress sums.
     #[serde(skip_serializing_if = "AxisImages::is_reflected")]
     pub axis_images: AxisImages,
+    /// Axisymmetric plans: the nearest a ring may come to the axis.
+    #[serde(skip_serializing_if = "AxisGuard::is_kernel")]
+    pub axis_guard: AxisGuard,
     /// Smoothing length h (m).
     pub smoothing_length_m: f64,
     pub bodies: Vec<BodyPlan>,

@@ -23,6 +23,7 @@ fn cylinder(nx: usize, ny: usize, dp: f64) -> Plan {
     Plan {
         geometry: Geometry::Axisymmetric,
         axis_images: Default::default(),
+        axis_guard: Default::default(),
         name: "rz-cylinder".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![BodyPlan::new("particle", m, dp, lattice, Vec2::zeros(), 293.0)],
@@ -295,6 +296,7 @@ fn ring_contact_conserves_axial_momentum() {
     let plan = Plan {
         geometry: Geometry::Axisymmetric,
         axis_images: Default::default(),
+        axis_guard: Default::default(),
         name: "two-rings".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![
@@ -532,4 +534,59 @@ fn rz_contact_area_of_two_cylinders_face_to_face_is_pi_r_squared() {
     let expected = PI * (n as f64 * dp).powi(2);
     assert!((contact / expected - 1.0).abs() < 1e-12, "contact area {contact:.6e} against π R² = {expected:.6e}");
     assert_eq!(bonded, 0.0);
+}
+
+/// The first column of the cylinder (with Monaghan's viscosity, C = 0.05: the undamped ring next
+/// to the axis costs the midpoint rule 0.16–0.19 of this small kinetic energy at C = 0.3, with
+/// or without a guard) set moving radially at `speed` (m/s, negative inward) for 20 ns, under
+/// the axis guard `guard`: the smallest r_i/h of the first column, the smallest r_i over its ring
+/// bound (m_i/(8π ρ_i))^(1/3) at any step, the guard's hits and the energy error over the initial
+/// kinetic energy.
+fn radial_first_column(guard: plan::AxisGuard, speed: f64) -> Result<(f64, f64, u64, f64), String> {
+    let dp = 1e-6;
+    let mut plan = cylinder(8, 14, dp);
+    plan.axis_guard = guard;
+    plan.time.courant = 0.05;
+    plan.artificial_viscosity = Some(plan::ArtificialViscosity { alpha: 1.0, beta: 1.0, eta_sq: 0.01, balsara: false });
+    let mut sim = Simulation::new(plan);
+    let first: Vec<usize> = (0..sim.particles.len()).filter(|&i| sim.particles.state.x[i].x < dp).collect();
+    for &i in &first {
+        sim.particles.state.v[i] = Vec2::new(speed, 0.0);
+    }
+    let start = coldspray::sph::diagnostics::energy(&sim);
+    let (mut closest, mut over_bound) = (f64::INFINITY, f64::INFINITY);
+    while sim.time_s < 20e-9 {
+        sim.step().map_err(|e| e.to_string())?;
+        for &i in &first {
+            let st = &sim.particles.state;
+            let bound = (sim.particles.m[i] / (8.0 * PI * st.rho[i])).cbrt();
+            closest = closest.min(st.x[i].x / sim.kernel.h);
+            over_bound = over_bound.min(st.x[i].x / bound);
+        }
+    }
+    let end = coldspray::sph::diagnostics::energy(&sim);
+    let error = (end.total_j_per_m - start.total_j_per_m).abs() / start.kinetic_j_per_m;
+    Ok((closest, over_bound, sim.counters.axis_guard_hits, error))
+}
+
+/// `axis_guard = "ring"`: no ring comes nearer the axis than its own cross-section allows,
+/// r ≥ (m/(8π ρ))^(1/3) (the first lattice column lies on that bound at ρ0), and the inward
+/// motion the guard stops becomes heat, so kinetic plus internal energy close as well as they do
+/// with the kernel bound, which here never acts (the hoop compression turns the column before it
+/// gets near 0.05 h). Measured (closest r/h, r/bound, hits, energy error/KE0): driven inward at
+/// 30 m/s, kernel (0.383, 0.9975, 0, 1.4e-4), ring (0.385, 1.0, 70, 3.1e-6); driven outward,
+/// kernel (0.384, 0.9987, 0, 2.0e-4), ring (0.384, 1.0, 168, 3.0e-4).
+#[test]
+fn the_ring_guard_keeps_a_ring_off_the_axis_and_the_energy_budget_closed() {
+    for speed in [-30.0, 30.0] {
+        let kernel = radial_first_column(plan::AxisGuard::Kernel, speed).unwrap();
+        let ring = radial_first_column(plan::AxisGuard::Ring, speed).unwrap();
+        eprintln!(
+            "{speed} m/s: closest r/h, smallest r/bound, hits, energy error/KE0: kernel {kernel:?}, ring {ring:?}"
+        );
+        assert!(ring.1 >= 1.0 - 1e-12, "a ring came nearer the axis than its bound: {ring:?}");
+        assert!(ring.2 > 0, "the first column meets its bound: {ring:?}");
+        assert!(kernel.1 < 1.0, "without the ring bound the column comes inside it: {kernel:?}");
+        assert!(ring.3 <= 1e-3 && kernel.3 <= 1e-3, "energy: ring {ring:?}, kernel {kernel:?}");
+    }
 }

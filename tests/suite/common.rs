@@ -59,6 +59,7 @@ pub fn single_body_plan(name: &str, geometry: plan::Geometry, body: BodyPlan, h:
     Plan {
         geometry,
         axis_images: Default::default(),
+        axis_guard: Default::default(),
         name: name.into(),
         smoothing_length_m: h,
         bodies: vec![body],
@@ -93,6 +94,7 @@ pub fn two_blocks(
     Plan {
         geometry: coldspray::sph::plan::Geometry::PlaneStrain,
         axis_images: Default::default(),
+        axis_guard: Default::default(),
         name: "two-blocks".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![

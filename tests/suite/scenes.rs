@@ -88,6 +88,13 @@ fn axis_images_in_plane_strain_is_an_error() {
     assert!(msg.contains("axis_images") || msg.contains("unknown variant"), "{msg}");
 }
 
+/// The axis guard exists in RZ only; a plane-strain scene that sets it is refused by name.
+#[test]
+fn axis_guard_in_plane_strain_is_an_error() {
+    let msg = resolve_err(&case_a_text(), &["axis_guard=ring"]).to_string();
+    assert!(msg.contains("field `axis_guard`") && msg.contains("axisymmetric scenes only"), "{msg}");
+}
+
 #[test]
 fn negative_density_is_an_error() {
     let msg = resolve_err(&case_a_text(), &["materials.cu_ofhc.density_kg_per_m3=-8930"]).to_string();

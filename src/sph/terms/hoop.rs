@@ -42,8 +42,12 @@
 //! sphere at 20 cells closes its budget to 1.46e-3 of KE0 against 1.59e-3 reflected). Viscosity,
 //! artificial stress and conduction keep r_j' = r_j (a negative weight would turn them into
 //! anti-diffusion). Spheral's area-weighted form (areal mass alone) balances a uniform pressure
-//! exactly but drifted 5.6 % of KE0 in Case A. Active when the plan's geometry is axisymmetric
-//! (the `hoop` pass).
+//! exactly but drifted 5.6 % of KE0 in Case A. With signed images nothing pushes the first column
+//! outward any more, and at a sphere's impact point the pole ring slides onto the axis (925 m/s,
+//! 36 cells: r = 0.47 → 0.08 µm in 3.5 ns at ρ ≈ ρ0, its neighbourhood stretching along the axis)
+//! until it is thrown off; `axis_guard = "ring"` (`Simulation::axis_guard`) stops a ring where its
+//! own cross-section meets the axis. Active when the plan's geometry is axisymmetric (the `hoop`
+//! pass).
 
 use crate::sph::plan::AxisImages;
 use crate::sph::tensor::{Sym2, Vec2};
