@@ -388,7 +388,10 @@ pub enum AxisGuard {
     /// A = m/(2π r ρ), taken as a square of side √A, touches the axis (r = √A/2): nearer, the
     /// ring would stand for material beyond the axis, which its mirror image stands for. The
     /// first lattice column (r = Δp/2, A = Δp²) lies on this bound at ρ0. The inward radial
-    /// motion stopped there is turned into heat, so the energy budget stays closed.
+    /// motion stopped there is turned into heat, so the energy budget stays closed. The square
+    /// is an assumption: in a homogeneous deformation next to the axis the bound reads
+    /// λ_r ≥ λ_z, so it also stops a first column that moves in while stretching along the axis,
+    /// and it rectifies that column's radial noise (measured in `studies/README.md`, session 20).
     Ring,
 }
 
