@@ -135,12 +135,32 @@ pub fn sweep(
     let start = Instant::now();
     let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(count as u64) };
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed}").expect("valid template"));
+    // Every finished speed is kept as it arrives, so that a sweep with a speed that stops still
+    // writes the rows of the others (before it stops with that speed's diagnosis).
+    let finished = std::sync::Mutex::new(Vec::new());
     let results = executor.impacts(&tasks, &|r| {
         report_impact(&bar, r);
         bar.inc(1);
+        finished.lock().unwrap_or_else(|e| e.into_inner()).push(r.clone());
     });
     bar.finish_and_clear();
-    let results = results?;
+    let results = match results {
+        Ok(results) => results,
+        Err(e) => {
+            let mut kept = finished.into_inner().unwrap_or_else(|e| e.into_inner());
+            if !kept.is_empty() {
+                kept.sort_by(|a, b| a.speed_m_per_s.total_cmp(&b.speed_m_per_s));
+                write_table(&dir.join("sweep.csv"), Some(&dir.join("sweep.parquet")), None, &kept)?;
+                eprintln!(
+                    "{}: {} of {count} speeds finished; their rows are in {} (the others did not)",
+                    study.name,
+                    kept.len(),
+                    dir.join("sweep.csv").display()
+                );
+            }
+            return Err(e.into());
+        }
+    };
     write_table(&dir.join("sweep.csv"), Some(&dir.join("sweep.parquet")), None, &results)?;
     eprintln!(
         "{}: {} speeds in {:.0} s; results in {}",

@@ -349,3 +349,28 @@ fn bench_reports_cpu_time_no_larger_than_wall_time() {
     assert!((0.0..=1.0).contains(&steal), "steal {steal}");
     assert_eq!(t.particle_steps_per_cpu_s, Some(b.particles as f64 * 3.0 / cpu));
 }
+
+/// A sweep with a speed that stops keeps the rows of the speeds that finished, then stops with
+/// that speed's diagnosis. The seed's Case B at 8 cells: 900 m/s is judged in 700 steps, 300 m/s
+/// needs 850, so a step limit of 800 stops 300 m/s only.
+#[test]
+fn a_sweep_with_a_stopped_speed_keeps_the_finished_rows() {
+    let dir = std::env::temp_dir().join(format!("coldspray-sweep-partial-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_coldspray"))
+        .args(["sweep", common::root("studies/al-steel-window.toml").to_str().unwrap()])
+        .args(["--from", "300", "--to", "900", "--step", "600", "--quiet"])
+        .args(["--set", "resolution.particles_per_diameter=8", "--set", "time.max_steps=800", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "the sweep reports the stopped speed: {stderr}");
+    assert!(stderr.contains("at 300 m/s") && stderr.contains("step limit"), "{stderr}");
+    let table = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 1, "{table}");
+    assert!(rows[0].starts_with("9.000000e2,"), "{table}");
+    assert!(dir.join("sweep.parquet").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
