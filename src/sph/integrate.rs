@@ -974,10 +974,10 @@ impl Simulation {
     /// particle that comes nearer than the plan's [`AxisGuard`](super::plan::AxisGuard) allows is
     /// put back on the bound. Under the kernel bound its radial velocity is also made no longer
     /// inward (as Spheral does within 0.1 h); under the ring bound only its position is put back
-    /// (by at most Δt² a_r within a step, done without work), and the velocity is stopped at the
-    /// start of the next step by [`Simulation::ring_collisions`], where the energy it carries can
-    /// be kept: stopping it inside a midpoint step would change the velocity the step's work is
-    /// done with.
+    /// (by what is left of the one step's displacement past the bound, moved without work), and
+    /// the velocity is stopped at the start of the next step by [`Simulation::ring_collisions`],
+    /// where the energy it carries can be kept: stopping it inside a midpoint step would change
+    /// the velocity the step's work is done with.
     fn axis_guard(&mut self) {
         if self.plan.geometry != super::plan::Geometry::Axisymmetric {
             return;
@@ -1007,7 +1007,8 @@ impl Simulation {
     /// moves inward meets its mirror image in a perfectly inelastic collision (radial momentum is
     /// zero by symmetry). Its radial velocity is stopped and its kinetic energy ½ v_r² added to e
     /// and, over c_p, to T, so kinetic plus internal energy are unchanged; the step then runs on
-    /// the stopped state, and the midpoint rule's own energy balance is untouched.
+    /// the stopped state, and the midpoint rule's own energy balance is untouched (the leapfrog's
+    /// first kick uses the rates it carries, evaluated before the stop).
     fn ring_collisions(&mut self) {
         if self.plan.geometry != super::plan::Geometry::Axisymmetric
             || self.plan.axis_guard != super::plan::AxisGuard::Ring
