@@ -49,6 +49,9 @@ pub struct Summary {
     pub momentum_kg_m_per_s: [f64; 2],
     pub max_temperature_k: Option<f64>,
     pub max_plastic_strain: f64,
+    /// Particles failed in tension (`spall_model = "fail"` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failed_particles: Option<usize>,
     pub min_pair_distance_over_spacing: f64,
     pub impact: Impact,
     /// A bar-shaped particle's length, impact face and plastic strain at the end of the run.
@@ -87,6 +90,7 @@ pub fn summary(sim: &Simulation, initial: &Energy, wall_time_s: f64, error: Opti
         momentum_kg_m_per_s: [m.x, m.y],
         max_temperature_k: diagnostics::max_temperature(sim),
         max_plastic_strain: diagnostics::max_plastic_strain(sim),
+        failed_particles: sim.particles.state.failed.as_ref().map(|f| f.iter().filter(|&&f| f).count()),
         min_pair_distance_over_spacing: diagnostics::min_pair_distance_over_spacing(sim),
         impact: observables::impact(sim),
         bar: observables::bar(sim),

@@ -13,7 +13,8 @@
 //! Arrays: `position_m` (Float64, 3 components, z = 0) as the points; vertex cells
 //! (`connectivity`, `offsets` Int64, `types` UInt8 = 1); point data `velocity_m_per_s` (3
 //! components), `density_kg_per_m3`, `pressure_pa`, `von_mises_pa`, `plastic_strain`,
-//! `temperature_k` (thermal runs only), with a cohesive zone `bond_strength` (the largest
+//! `temperature_k` (thermal runs only), `failed` (1 for a particle failed in tension, under
+//! `spall_model = "fail"` only), with a cohesive zone `bond_strength` (the largest
 //! strength among a particle's unbroken bonds, 0..1; under `thermal_softening` also
 //! `bond_capacity`, the largest of strength × the thermal factor of the bond's weaker side, the
 //! fraction of σ0 the bond carries now) and, under an impulse activation,
@@ -114,6 +115,9 @@ pub fn write_vtu(path: &Path, sim: &Simulation) -> io::Result<()> {
     ];
     if let Some(t) = &st.temperature {
         point_data.push(f64s("temperature_k", 1, n, t.iter().copied()));
+    }
+    if let Some(f) = &st.failed {
+        point_data.push(f64s("failed", 1, n, f.iter().map(|&f| if f { 1.0 } else { 0.0 })));
     }
     if let Some(b) = &sim.bonds {
         let (strength, impulse) = b.per_particle();

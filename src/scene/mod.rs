@@ -11,6 +11,7 @@ pub mod study;
 pub use raw::Scene;
 pub use study::Study;
 
+use crate::sph::material::Eos;
 use crate::sph::plan::{self, BodyPlan, Plan};
 use crate::sph::tensor::Vec2;
 use std::path::{Path, PathBuf};
@@ -46,9 +47,13 @@ pub fn parse(path: &Path, text: &str, overrides: &[String]) -> Result<Scene, Sce
     for spec in overrides {
         apply_override(&mut table, spec)?;
     }
-    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Parse {
+    // Written out and read again, so that an error points at the offending line (and so names
+    // its key) as it does in a file without overrides.
+    let merged = toml::to_string(&table)
+        .map_err(|e| SceneError::Parse { path: path.to_path_buf(), message: format!("after --set overrides: {e}") })?;
+    toml::from_str(&merged).map_err(|e: toml::de::Error| SceneError::Parse {
         path: path.to_path_buf(),
-        message: format!("after --set overrides: {}", e.message()),
+        message: format!("after --set overrides: {e}"),
     })
 }
 
@@ -366,6 +371,14 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             "\"leapfrog\" is not available with a cohesive zone (the bonds' secant work needs the midpoint rule's corrector stage); use \"midpoint\" (allowed: \"midpoint\", \"leapfrog\")".into(),
         ));
     }
+    let has_spall_strength =
+        bodies.iter().any(|b| matches!(&b.material.eos, Eos::MieGruneisen(mg) if mg.spall_strength_pa.is_some()));
+    if !scene.spall_model.is_cut_off() && !has_spall_strength {
+        return Err(invalid(
+            "spall_model",
+            "\"fail\" acts on the materials with a spall strength, and none has one: set materials.<name>.spall_strength_pa, or leave spall_model out (allowed: \"cut_off\", \"fail\")".into(),
+        ));
+    }
     if !two_bodies && scene.contact.cohesive_zone.is_some() {
         return Err(invalid("contact.cohesive_zone", "bonds form between bodies: a [wall] scene has none".into()));
     }
@@ -374,6 +387,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         geometry: scene.geometry,
         axis_images: scene.axis_images,
         axis_guard: scene.axis_guard,
+        spall_model: scene.spall_model,
         smoothing_length_m: h,
         bodies,
         time: plan::TimeControl {

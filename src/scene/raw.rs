@@ -27,6 +27,11 @@ pub struct Scene {
     /// `ring` (no nearer than its own cross-section allows; see `sph::plan::AxisGuard`).
     #[serde(default, skip_serializing_if = "crate::sph::plan::AxisGuard::is_kernel")]
     pub axis_guard: crate::sph::plan::AxisGuard,
+    /// `cut_off` (the default; the pressure is held at −p_s) or `fail` (a particle whose pressure
+    /// falls below −p_s carries no tension and no shear from then on), for the materials with a
+    /// `spall_strength_pa` (see `sph::plan::SpallModel`).
+    #[serde(default, skip_serializing_if = "crate::sph::plan::SpallModel::is_cut_off")]
+    pub spall_model: crate::sph::plan::SpallModel,
     pub particle: Particle,
     /// The body the particle strikes; a scene has this or a `[wall]`, not both.
     pub substrate: Option<Substrate>,

@@ -74,11 +74,11 @@
 use super::body::{Particles, State};
 use super::contact::cohesive_zone::{Bonds, Secant};
 use super::kernel::CubicSpline;
-use super::material::Strength;
+use super::material::{Eos, Strength};
 use super::neighbours::Neighbours;
 use super::passes::{self, Counters, Rates, Workspace};
 use super::plan::{ActivationMeasure, CohesiveZone, Integrator, Plan};
-use super::tensor::Vec2;
+use super::tensor::{Sym2, Vec2};
 use super::terms::smoothed_pressure;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -409,6 +409,7 @@ impl Simulation {
         }
         self.step += 1;
         self.last_dt_s = dt;
+        self.mark_failures();
         self.check()?;
         // One energy budget per step serves both guards.
         let energy = super::diagnostics::energy(self);
@@ -924,7 +925,7 @@ impl Simulation {
     fn update_strength(&mut self, dt: f64, rho: &[f64]) {
         let Particles { bodies, state, m, .. } = &mut self.particles;
         let (saved, rates) = (&self.saved, &self.rates);
-        let State { s: s_all, eps_p, temperature, .. } = state;
+        let State { s: s_all, eps_p, temperature, failed, .. } = state;
         let work = &mut self.plastic_work;
         for b in bodies.iter() {
             let r = b.range.clone();
@@ -954,6 +955,42 @@ impl Simulation {
                     );
                 }
             }
+            // A failed particle carries no deviatoric stress (and so does no plastic work).
+            if let Some(f) = failed.as_deref() {
+                for k in r.clone().filter(|&k| f[k]) {
+                    s_all[k] = Sym2::ZERO;
+                    work[k] = 0.0;
+                    if let (Some(eps), Some(eps0)) = (eps_p.as_mut(), saved.eps_p.as_ref()) {
+                        eps[k] = eps0[k];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Under [`SpallModel::Fail`](super::plan::SpallModel): a particle whose state at the end
+    /// of the step lies beyond its material's spall strength fails for good, and its deviatoric
+    /// stress is released at once (e and the kinetic energy are untouched, so the energy budget
+    /// is too: the elastic energy of that stress was booked in e as it was stored). Rates carried
+    /// from this state (the leapfrog's) are evaluated again.
+    fn mark_failures(&mut self) {
+        let Particles { bodies, state, .. } = &mut self.particles;
+        let State { rho, e, s, failed, .. } = state;
+        let Some(failed) = failed.as_mut() else { return };
+        let mut newly = 0;
+        for b in bodies.iter() {
+            let Eos::MieGruneisen(mg) = &b.material.eos;
+            for k in b.range.clone() {
+                if failed[k] || !mg.beyond_spall(rho[k], e[k]) {
+                    continue;
+                }
+                failed[k] = true;
+                s[k] = Sym2::ZERO;
+                newly += 1;
+            }
+        }
+        if newly > 0 {
+            self.rates_fresh = false;
         }
     }
 

@@ -180,17 +180,19 @@ impl Rates {
 }
 
 /// Update pressure and sound speed of every particle from the EOS (the `equation_of_state` pass).
+/// A particle failed in tension (`plan::SpallModel::Fail`) carries no tension: p = max(p_EOS, 0).
 pub fn update_pressure(particles: &mut Particles, state: &State) {
     let Particles { bodies, p, c, .. } = particles;
     for b in bodies.iter() {
         let g = b.material.shear_modulus();
         let r = b.range.clone();
         let (rho, e) = (&state.rho[r.clone()], &state.e[r.clone()]);
+        let failed = state.failed.as_deref().map(|f| &f[r.clone()]);
         match &b.material.eos {
             Eos::MieGruneisen(mg) => {
                 p[r.clone()].par_iter_mut().zip(c[r.clone()].par_iter_mut()).enumerate().for_each(|(k, (p, c))| {
                     let (pk, c2) = mg.pressure_and_sound_speed_sq(rho[k], e[k]);
-                    *p = pk;
+                    *p = if failed.is_some_and(|f| f[k]) { pk.max(0.0) } else { pk };
                     *c = (c2 + 4.0 / 3.0 * g / rho[k]).sqrt();
                 });
             }

@@ -402,6 +402,29 @@ impl AxisGuard {
     }
 }
 
+/// What a material with a spall strength p_s does once its pressure would fall below −p_s (see
+/// `sph::material::eos` and `Simulation::mark_failures`).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SpallModel {
+    /// The pressure is held at −p_s and the material stays intact: it carries −p_s however far
+    /// it stretches, and gives the stored p_s ΔV back when it is compressed again.
+    #[default]
+    CutOff,
+    /// The particle fails for good: from the end of the step in which its uncut pressure fell
+    /// below −p_s it carries no tension (p = max(p_EOS, 0)) and no deviatoric stress, so a
+    /// spalled or fragmented region opens and closes again without work (Benz & Asphaug 1995's
+    /// fully damaged state, reached at one threshold instead of by flaw growth).
+    Fail,
+}
+
+impl SpallModel {
+    /// Whether this is the default (cut-off) choice; plans leave it out of their JSON then.
+    pub fn is_cut_off(&self) -> bool {
+        *self == SpallModel::CutOff
+    }
+}
+
 /// The resolved plan of one simulation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Plan {
@@ -413,6 +436,9 @@ pub struct Plan {
     /// Axisymmetric plans: the nearest a ring may come to the axis.
     #[serde(skip_serializing_if = "AxisGuard::is_kernel")]
     pub axis_guard: AxisGuard,
+    /// What a material with a spall strength does below −p_s.
+    #[serde(skip_serializing_if = "SpallModel::is_cut_off")]
+    pub spall_model: SpallModel,
     /// Smoothing length h (m).
     pub smoothing_length_m: f64,
     pub bodies: Vec<BodyPlan>,

@@ -24,6 +24,7 @@ fn cylinder(nx: usize, ny: usize, dp: f64) -> Plan {
         geometry: Geometry::Axisymmetric,
         axis_images: Default::default(),
         axis_guard: Default::default(),
+        spall_model: Default::default(),
         name: "rz-cylinder".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![BodyPlan::new("particle", m, dp, lattice, Vec2::zeros(), 293.0)],
@@ -297,6 +298,7 @@ fn ring_contact_conserves_axial_momentum() {
         geometry: Geometry::Axisymmetric,
         axis_images: Default::default(),
         axis_guard: Default::default(),
+        spall_model: Default::default(),
         name: "two-rings".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![

@@ -60,6 +60,7 @@ pub fn single_body_plan(name: &str, geometry: plan::Geometry, body: BodyPlan, h:
         geometry,
         axis_images: Default::default(),
         axis_guard: Default::default(),
+        spall_model: Default::default(),
         name: name.into(),
         smoothing_length_m: h,
         bodies: vec![body],
@@ -95,6 +96,7 @@ pub fn two_blocks(
         geometry: coldspray::sph::plan::Geometry::PlaneStrain,
         axis_images: Default::default(),
         axis_guard: Default::default(),
+        spall_model: Default::default(),
         name: "two-blocks".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![

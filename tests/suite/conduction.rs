@@ -43,6 +43,7 @@ fn conduction_matches_error_function_and_conserves_heat() {
         geometry: coldspray::sph::plan::Geometry::PlaneStrain,
         axis_images: Default::default(),
         axis_guard: Default::default(),
+        spall_model: Default::default(),
         name: "conduction".into(),
         smoothing_length_m: 1.3 * dp,
         bodies: vec![BodyPlan::new("block", material, dp, lattice, Vec2::zeros(), 300.0)],

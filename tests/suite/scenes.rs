@@ -96,6 +96,14 @@ fn axis_guard_in_plane_strain_is_an_error() {
 }
 
 #[test]
+fn spall_failure_without_a_spall_strength_is_an_error() {
+    let msg = resolve_err(&case_a_text(), &["spall_model=fail"]).to_string();
+    assert!(msg.contains("field `spall_model`") && msg.contains("spall_strength_pa"), "{msg}");
+    let bad = resolve_err(&case_a_text(), &["spall_model=crack"]).to_string();
+    assert!(bad.contains("spall_model") && bad.contains("fail"), "{bad}");
+}
+
+#[test]
 fn negative_density_is_an_error() {
     let msg = resolve_err(&case_a_text(), &["materials.cu_ofhc.density_kg_per_m3=-8930"]).to_string();
     assert!(msg.contains("materials.cu_ofhc.density_kg_per_m3") && msg.contains("out of range"), "{msg}");

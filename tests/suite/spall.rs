@@ -6,17 +6,38 @@
 //! the uncut block stores it as elastic tension and gives it back (KE 0.77 KE0 at the end,
 //! measured), the cut block stretches against the constant −p_s and keeps it as internal energy
 //! (0.012 KE0 left), as a cavitating metal does.
+//!
+//! Under `spall_model = "fail"` the same block fails once its pressure would pass −p_s and then
+//! carries no tension: it keeps its kinetic energy, and set moving back (every velocity reversed)
+//! it closes again without work, where the cut block gives the stored p_s ΔV back out of e.
 
 use super::common;
 use coldspray::scene::geometry;
 use coldspray::sph::Simulation;
 use coldspray::sph::material::Eos;
-use coldspray::sph::plan::{BodyPlan, Geometry};
+use coldspray::sph::plan::{BodyPlan, Geometry, SpallModel};
 use coldspray::sph::tensor::Vec2;
 
-/// (energy error over KE0, lowest pressure (Pa), KE at the end over KE0) of the expanding block
-/// with spall strength `p_s` (Pa; `None`: uncut).
-fn expanding_block(p_s: Option<f64>) -> (f64, f64, f64) {
+/// What one run of the expanding block measured.
+struct Block {
+    /// |E − E0| / KE0 at the end (reversing the velocities leaves E unchanged).
+    energy_error: f64,
+    /// Lowest pressure over the run (Pa).
+    lowest_p: f64,
+    /// Kinetic energy at the end of the expansion over KE0.
+    ke_expanded: f64,
+    /// Largest fall of Σ m e below its value at the reversal, over KE0 (0 without a reversal).
+    internal_energy_fall: f64,
+    /// Lowest pressure of a failed particle (Pa; +∞ if none failed).
+    lowest_failed_p: f64,
+    /// Failed particles at the end.
+    failed: usize,
+}
+
+/// The block expanding at a uniform dilatation rate for 20 Δp/c_l with spall strength `p_s` (Pa;
+/// `None`: uncut) under `model`; with `reverse`, every velocity is then reversed and the block
+/// runs as long again, closing.
+fn expanding_block(p_s: Option<f64>, model: SpallModel, reverse: bool) -> Block {
     let mut material = common::material("al_pure", true);
     let Eos::MieGruneisen(mg) = &mut material.eos;
     mg.spall_strength_pa = p_s;
@@ -24,9 +45,11 @@ fn expanding_block(p_s: Option<f64>) -> (f64, f64, f64) {
     let dp = 1e-6;
     let n = 24usize;
     let lattice = geometry::rectangle(Vec2::new(-0.5 * n as f64 * dp, -0.5 * n as f64 * dp), n, n, dp, 0);
-    let t_end = 20.0 * dp / c_l;
+    let t_turn = 20.0 * dp / c_l;
+    let t_end = if reverse { 2.0 * t_turn } else { t_turn };
     let body = BodyPlan::new("block", material, dp, lattice, Vec2::zeros(), 293.0);
-    let plan = common::single_body_plan("spall", Geometry::PlaneStrain, body, 1.3 * dp, t_end);
+    let mut plan = common::single_body_plan("spall", Geometry::PlaneStrain, body, 1.3 * dp, t_end);
+    plan.spall_model = model;
     let mut sim = Simulation::new(plan);
     // 2e7 1/s: a dilatation of 1 % per half a nanosecond, tension of a few GPa within the run.
     for i in 0..sim.particles.len() {
@@ -34,21 +57,53 @@ fn expanding_block(p_s: Option<f64>) -> (f64, f64, f64) {
         sim.particles.state.v[i] = x * 2e7;
     }
     let e0 = coldspray::sph::diagnostics::energy(&sim);
-    let mut lowest = f64::INFINITY;
+    let mut block = Block {
+        energy_error: 0.0,
+        lowest_p: f64::INFINITY,
+        ke_expanded: 0.0,
+        internal_energy_fall: 0.0,
+        lowest_failed_p: f64::INFINITY,
+        failed: 0,
+    };
+    let mut at_reversal = None;
     while sim.time_s < t_end {
-        sim.step().expect("the block expands without a diagnosis");
-        lowest = lowest.min(sim.particles.p.iter().copied().fold(f64::INFINITY, f64::min));
+        if at_reversal.is_none() && sim.time_s >= t_turn {
+            let e = coldspray::sph::diagnostics::energy(&sim);
+            block.ke_expanded = e.kinetic_j_per_m / e0.kinetic_j_per_m;
+            sim.particles.state.v.iter_mut().for_each(|v| *v = -*v);
+            at_reversal = Some(e.internal_j_per_m);
+        }
+        // Failure is marked at the end of a step: the pressures of a step are those of the
+        // particles failed when it began.
+        let failed_before = sim.particles.state.failed.clone();
+        sim.step().expect("the block expands and closes without a diagnosis");
+        let p = &sim.particles.p;
+        block.lowest_p = block.lowest_p.min(p.iter().copied().fold(f64::INFINITY, f64::min));
+        if let Some(f) = failed_before.as_ref() {
+            let failed = p.iter().zip(f).filter(|(_, f)| **f).map(|(p, _)| *p);
+            block.lowest_failed_p = block.lowest_failed_p.min(failed.fold(f64::INFINITY, f64::min));
+        }
+        if let Some(u0) = at_reversal {
+            let u = coldspray::sph::diagnostics::energy(&sim).internal_j_per_m;
+            block.internal_energy_fall = block.internal_energy_fall.max((u0 - u) / e0.kinetic_j_per_m);
+        }
     }
     let e1 = coldspray::sph::diagnostics::energy(&sim);
-    let error = (e1.total_j_per_m - e0.total_j_per_m).abs() / e0.kinetic_j_per_m;
-    (error, lowest, e1.kinetic_j_per_m / e0.kinetic_j_per_m)
+    if !reverse {
+        block.ke_expanded = e1.kinetic_j_per_m / e0.kinetic_j_per_m;
+    }
+    block.energy_error = (e1.total_j_per_m - e0.total_j_per_m).abs() / e0.kinetic_j_per_m;
+    block.failed = sim.particles.state.failed.as_ref().map_or(0, |f| f.iter().filter(|f| **f).count());
+    block
 }
 
 #[test]
 fn tension_cut_off_holds_the_pressure_and_closes_the_energy_budget() {
     let p_s = 5e8;
-    let (error_free, lowest_free, ke_free) = expanding_block(None);
-    let (error_cut, lowest_cut, ke_cut) = expanding_block(Some(p_s));
+    let free = expanding_block(None, SpallModel::CutOff, false);
+    let cut = expanding_block(Some(p_s), SpallModel::CutOff, false);
+    let (error_free, lowest_free, ke_free) = (free.energy_error, free.lowest_p, free.ke_expanded);
+    let (error_cut, lowest_cut, ke_cut) = (cut.energy_error, cut.lowest_p, cut.ke_expanded);
     eprintln!(
         "uncut: energy error {error_free:.2e} KE0, lowest p {lowest_free:.3e} Pa, KE {ke_free:.4} KE0; cut at {p_s:e} Pa: {error_cut:.2e}, {lowest_cut:.3e}, {ke_cut:.4}"
     );
@@ -57,4 +112,36 @@ fn tension_cut_off_holds_the_pressure_and_closes_the_energy_budget() {
     assert_eq!(lowest_cut, -p_s, "the cut-off acts");
     assert!(ke_cut < 0.5 * ke_free, "stretching against −p_s, the cut block keeps less of its kinetic energy");
     assert!(error_free < 1e-3 && error_cut < 1e-3, "energy errors {error_free:e}, {error_cut:e} of KE0");
+}
+
+#[test]
+fn a_failed_block_carries_no_tension_and_closes_without_giving_energy_back() {
+    let p_s = 5e8;
+    let cut = expanding_block(Some(p_s), SpallModel::CutOff, true);
+    let fail = expanding_block(Some(p_s), SpallModel::Fail, true);
+    for (name, b) in [("cut-off", &cut), ("fail", &fail)] {
+        eprintln!(
+            "{name}: energy error {:.2e} KE0, lowest p {:.3e} Pa, KE expanded {:.4} KE0, fall of Σ m e after the reversal {:.3e} KE0, failed {} (lowest p among them {:.3e} Pa)",
+            b.energy_error, b.lowest_p, b.ke_expanded, b.internal_energy_fall, b.failed, b.lowest_failed_p
+        );
+    }
+    let n = 24 * 24;
+    assert_eq!(cut.failed, 0, "the cut-off alone fails nothing");
+    // Not quite all: at the free edges the dilatation is relieved (556 of 576 measured).
+    assert!(fail.failed > 9 * n / 10, "a uniform dilatation past −p_s fails the block: {} of {n}", fail.failed);
+    assert!(fail.lowest_failed_p >= 0.0, "a failed particle carries no tension: {:e} Pa", fail.lowest_failed_p);
+    assert!(fail.ke_expanded > 0.9, "failed, the block expands freely: KE {} KE0", fail.ke_expanded);
+    assert!(cut.ke_expanded < 0.5 * fail.ke_expanded, "the cut block works against −p_s: {}", cut.ke_expanded);
+    assert!(cut.internal_energy_fall > 0.1, "closing, the cut block gives p_s ΔV back: {}", cut.internal_energy_fall);
+    assert!(
+        fail.internal_energy_fall < 1e-3,
+        "closing, the failed block gives no internal energy back: {} KE0",
+        fail.internal_energy_fall
+    );
+    assert!(
+        cut.energy_error < 1e-3 && fail.energy_error < 1e-3,
+        "energy errors {:e}, {:e} of KE0",
+        cut.energy_error,
+        fail.energy_error
+    );
 }

@@ -20,6 +20,11 @@
 //! the same p, so the energy budget still closes. The sound speed keeps the uncut EOS's value
 //! (the time step does not grow where the floor acts). No material file holds a value: a scene
 //! that sets one states its source.
+//!
+//! Failure (optional, the scene's `spall_model = "fail"`, see `plan::SpallModel`): a particle whose
+//! uncut pressure has fallen below −p_s at the end of a step carries no tension from then on
+//! (p = max(p, 0), in `passes::update_pressure`) and no deviatoric stress: the spalled metal opens
+//! and closes again without work, where under the cut-off alone it gives the stored p_s ΔV back.
 
 use serde::Serialize;
 
@@ -69,13 +74,7 @@ impl MieGruneisen {
     /// specific internal energy `e` (J/kg).
     #[inline]
     pub fn pressure_and_sound_speed_sq(&self, rho: f64, e: f64) -> (f64, f64) {
-        let eta = 1.0 - self.rho0 / rho;
-        let (p_h, dp_h) = self.hugoniot(eta);
-        let p = p_h * (1.0 - 0.5 * self.gamma0 * eta) + self.gamma0 * self.rho0 * e;
-        let dp_deta = dp_h * (1.0 - 0.5 * self.gamma0 * eta) - 0.5 * self.gamma0 * p_h;
-        let dp_drho = dp_deta * self.rho0 / (rho * rho);
-        let dp_de = self.gamma0 * self.rho0;
-        let c2 = dp_drho + p / (rho * rho) * dp_de;
+        let (p, c2) = self.uncut_pressure_and_sound_speed_sq(rho, e);
         // The cut-off acts on p after c² is formed: the sound speed stays the uncut EOS's.
         let p = match self.spall_strength_pa {
             Some(p_s) => p.max(-p_s),
@@ -84,5 +83,23 @@ impl MieGruneisen {
         // Deep in tension the isentropic slope can turn negative; the sound speed used for time
         // steps and viscosity keeps a floor at a quarter of the reference value.
         (p, c2.max(0.25 * self.c0 * self.c0))
+    }
+
+    /// Whether the state `rho` (kg/m³), `e` (J/kg) lies beyond the spall strength: the uncut
+    /// pressure below −p_s (never, without a spall strength).
+    pub fn beyond_spall(&self, rho: f64, e: f64) -> bool {
+        self.spall_strength_pa.is_some_and(|p_s| self.uncut_pressure_and_sound_speed_sq(rho, e).0 < -p_s)
+    }
+
+    /// Pressure (Pa) and squared isentropic slope (m²/s²) of the EOS without cut-off or floor.
+    #[inline]
+    fn uncut_pressure_and_sound_speed_sq(&self, rho: f64, e: f64) -> (f64, f64) {
+        let eta = 1.0 - self.rho0 / rho;
+        let (p_h, dp_h) = self.hugoniot(eta);
+        let p = p_h * (1.0 - 0.5 * self.gamma0 * eta) + self.gamma0 * self.rho0 * e;
+        let dp_deta = dp_h * (1.0 - 0.5 * self.gamma0 * eta) - 0.5 * self.gamma0 * p_h;
+        let dp_drho = dp_deta * self.rho0 / (rho * rho);
+        let dp_de = self.gamma0 * self.rho0;
+        (p, dp_drho + p / (rho * rho) * dp_de)
     }
 }
