@@ -903,16 +903,24 @@ impl Simulation {
     /// T = T_saved + Δt (conduction + viscous heating / c_p + thermoelastic term), with the rates
     /// of the last evaluation (plastic heating is added by [`Simulation::plastic_heating`]).
     fn update_temperature(&mut self, dt: f64) {
-        let (state, saved, rates) = (&mut self.particles.state, &self.saved, &self.rates);
+        let Particles { state, p, .. } = &mut self.particles;
+        let (saved, rates) = (&self.saved, &self.rates);
         if let (Some(t), Some(t0), Some(k)) =
             (state.temperature.as_mut(), saved.temperature.as_ref(), self.thermal.as_ref())
         {
             let heat = &rates.av_heating;
             let conducted = rates.dtemp_dt.as_deref();
+            let failed = state.failed.as_deref();
             t.par_iter_mut().enumerate().for_each(|(i, t)| {
                 // Thermoelastic coupling of the heat above T_ref: the Grüneisen pressure of that
-                // heat does work on expansion (and e loses it through σ:L), so T follows.
-                let thermoelastic = -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * rates.volume_rate[i];
+                // heat does work on expansion (and e loses it through σ:L), so T follows. A failed
+                // particle held at p = 0 has no Grüneisen pressure to do that work.
+                let held = failed.is_some_and(|f| f[i]) && p[i] == 0.0;
+                let thermoelastic = if held {
+                    0.0
+                } else {
+                    -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * rates.volume_rate[i]
+                };
                 let cond = conducted.map_or(0.0, |d| d[i]);
                 *t = t0[i] + dt * (cond + heat[i] / k.c_p[i] + thermoelastic);
             });
@@ -1077,6 +1085,14 @@ impl Simulation {
         let bad = (0..self.particles.len()).into_par_iter().find_map_first(|i| {
             let rho0 = bodies[body[i] as usize].material.reference_density();
             let ratio = st.rho[i] / rho0;
+            // A failed particle stands for debris, whose smeared density may fall without bound
+            // (a ring of it thrown outward in RZ spreads along its hoop).
+            let failed = st.failed.as_ref().is_some_and(|f| f[i]);
+            let (low, range) = if failed {
+                (0.0, "outside (0, 5 rho0) for a failed particle")
+            } else {
+                (1.0 / DENSITY_LIMIT, "outside [rho0/5, 5 rho0]")
+            };
             let checks: [(&'static str, f64, bool, &'static str); 6] = [
                 ("position", st.x[i].norm(), st.x[i].x.is_finite() && st.x[i].y.is_finite(), "not finite"),
                 (
@@ -1085,12 +1101,7 @@ impl Simulation {
                     st.v[i].norm() <= speed_limit,
                     "not finite or above 10x the fastest wave speed",
                 ),
-                (
-                    "density",
-                    st.rho[i],
-                    ratio.is_finite() && ratio < DENSITY_LIMIT && ratio > 1.0 / DENSITY_LIMIT,
-                    "outside [rho0/5, 5 rho0]",
-                ),
+                ("density", st.rho[i], ratio.is_finite() && ratio < DENSITY_LIMIT && ratio > low, range),
                 ("internal energy", st.e[i], st.e[i].is_finite(), "not finite"),
                 ("deviatoric stress", st.s[i].von_mises_deviatoric(), st.s[i].is_finite(), "not finite"),
                 ("pressure", self.particles.p[i], self.particles.p[i].is_finite(), "not finite"),

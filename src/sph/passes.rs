@@ -180,7 +180,8 @@ impl Rates {
 }
 
 /// Update pressure and sound speed of every particle from the EOS (the `equation_of_state` pass).
-/// A particle failed in tension (`plan::SpallModel::Fail`) carries no tension: p = max(p_EOS, 0).
+/// A particle failed in tension (`plan::SpallModel::Fail`) carries no tension, p = max(p_EOS, 0),
+/// and no shear: its sound speed is the bulk one.
 pub fn update_pressure(particles: &mut Particles, state: &State) {
     let Particles { bodies, p, c, .. } = particles;
     for b in bodies.iter() {
@@ -192,8 +193,11 @@ pub fn update_pressure(particles: &mut Particles, state: &State) {
             Eos::MieGruneisen(mg) => {
                 p[r.clone()].par_iter_mut().zip(c[r.clone()].par_iter_mut()).enumerate().for_each(|(k, (p, c))| {
                     let (pk, c2) = mg.pressure_and_sound_speed_sq(rho[k], e[k]);
-                    *p = if failed.is_some_and(|f| f[k]) { pk.max(0.0) } else { pk };
-                    *c = (c2 + 4.0 / 3.0 * g / rho[k]).sqrt();
+                    let broken = failed.is_some_and(|f| f[k]);
+                    *p = if broken { pk.max(0.0) } else { pk };
+                    // A failed particle has no shear stiffness: its signal speed is the bulk one
+                    // (4G/(3ρ) would grow without bound as debris spreads).
+                    *c = if broken { c2.sqrt() } else { (c2 + 4.0 / 3.0 * g / rho[k]).sqrt() };
                 });
             }
         }
