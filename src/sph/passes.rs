@@ -420,6 +420,7 @@ pub fn evaluate(
         let cross = (&nbrs.cross, &ws.cross_kernel);
         let same = (&nbrs.same, &ws.same_kernel);
         let (x, rho) = (&state.x, &state.rho);
+        let temp = (&temp[..], state.failed.as_deref());
         match plan.geometry {
             Geometry::PlaneStrain => {
                 conduct(&hoop::Flat, same, cross, None, x, (mass, rho, &ws.volume), temp, cond, h, spacing, dt)
@@ -517,7 +518,8 @@ fn with_tensile<W: hoop::PairWeight, V: artificial_viscosity::PairViscosity>(
 }
 
 /// The conduction sums of a stage: same-body pairs, mirrored pairs (RZ) and, with contact,
-/// touching cross-body pairs, each weighted by `weight`.
+/// touching cross-body pairs, each weighted by `weight`; `temp` is the temperatures and, under
+/// `spall_model = "fail"`, the failed flags.
 #[allow(clippy::too_many_arguments)]
 fn conduct<W: hoop::PairWeight>(
     weight: &W,
@@ -526,7 +528,7 @@ fn conduct<W: hoop::PairWeight>(
     mirror: Option<(&super::neighbours::PairList, &PairKernel)>,
     x: &[Vec2],
     (mass, rho, volume): (&[f64], &[f64], &[f64]),
-    temp: &[f64],
+    temp: (&[f64], Option<&[bool]>),
     cond: &Conductivity,
     h: f64,
     spacing: Option<&[f64]>,

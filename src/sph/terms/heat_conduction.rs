@@ -8,7 +8,11 @@
 //! flux continuous across a jump in conductivity. The pair sum is antisymmetric in (i, j) up to
 //! the prefactor, so Σ m_i c_p,i T_i is conserved. In an axisymmetric plan m_j is the areal mass
 //! times the ring ratio (`hoop::Rings`; the weighted sum then carries the (k/r) ∂T/∂r term and
-//! conserves Σ m c_p T), and the mirrored neighbours across the axis enter the sum (`image`). Active when the plan's `thermal.conduction` is on; otherwise no pass runs and no
+//! conserves Σ m c_p T), and the mirrored neighbours across the axis enter the sum (`image`).
+//! A particle failed in tension (`plan::SpallModel::Fail`) conducts no heat: it stands for
+//! debris whose contacts are the voids that failed it, and its smeared density, falling without
+//! bound, would make the explicit sum unstable (the pair term grows as 1/(ρ_i ρ_j)); a pair with
+//! a failed side is skipped, so the sum stays antisymmetric. Active when the plan's `thermal.conduction` is on; otherwise no pass runs and no
 //! conductivity array exists.
 
 use crate::sph::neighbours::{PairKernel, PairList};
@@ -50,7 +54,8 @@ const ETA_SQ: f64 = 0.01;
 /// Add the conduction rate of every particle to `dtemp_dt` (K/s), over one pair list; with
 /// `touching` (the lattice spacing per particle: a cross-body list), only pairs closer than their
 /// mean spacing. `volume` is m_j/ρ_j per particle (read in place of the pair's own quotient when
-/// the weight is 1); without `touching` the list is of one body's pairs.
+/// the weight is 1); without `touching` the list is of one body's pairs. Pairs with a `failed`
+/// particle are skipped.
 #[allow(clippy::too_many_arguments)]
 pub fn accumulate<W: super::hoop::PairWeight>(
     weight: &W,
@@ -60,7 +65,7 @@ pub fn accumulate<W: super::hoop::PairWeight>(
     m: &[f64],
     rho: &[f64],
     volume: &[f64],
-    temperature: &[f64],
+    (temperature, failed): (&[f64], Option<&[bool]>),
     cond: &Conductivity,
     h: f64,
     touching: Option<&[f64]>,
@@ -69,9 +74,15 @@ pub fn accumulate<W: super::hoop::PairWeight>(
 ) {
     let eta2 = ETA_SQ * h * h;
     dtemp_dt.par_iter_mut().enumerate().for_each(|(i, d)| {
+        if failed.is_some_and(|f| f[i]) {
+            return;
+        }
         let mut sum = 0.0;
         for k in list.range(i) {
             let j = list.j[k] as usize;
+            if failed.is_some_and(|f| f[j]) {
+                continue;
+            }
             let r_ij = x[i] - image(x[j]);
             if let Some(spacing) = touching
                 && !crate::sph::contact::touching(r_ij.norm(), spacing[i], spacing[j])
