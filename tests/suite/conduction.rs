@@ -8,6 +8,9 @@
 //! so that the heat moved into e does not set the block in motion through its thermal pressure
 //! (a 100 K step in a constrained copper block is ~0.7 GPa), which would make this a
 //! thermoelastic problem rather than a conduction one.
+//!
+//! Under `spall_model = "fail"` a failed particle conducts no heat: the same block with its hot
+//! half marked failed keeps every temperature as it was.
 
 use super::common;
 use coldspray::scene::geometry;
@@ -102,4 +105,42 @@ fn conduction_matches_error_function_and_conserves_heat() {
     // Tolerance 2 % of the jump: the initial step is resolved by one particle spacing, a quarter
     // of the diffusion length, and Brookshaw's Laplacian is second order on a regular lattice.
     assert!(worst < 0.02, "worst error {worst} of the temperature jump");
+}
+
+/// The block of the error-function test with its left half failed (`SpallModel::Fail`, the flags
+/// set by hand): no pair with a failed side conducts, so nothing changes, to the bit.
+#[test]
+fn a_failed_particle_conducts_no_heat() {
+    let mut material = common::material("cu_ofhc", true);
+    let coldspray::sph::material::Eos::MieGruneisen(mg) = &mut material.eos;
+    mg.gamma0 = 0.0;
+    let dp = 1e-6;
+    let (nx, ny) = (20usize, 6usize);
+    let lattice = geometry::rectangle(Vec2::new(-0.5 * nx as f64 * dp, 0.0), nx, ny, dp, 0);
+    let t_end = 2e-9;
+    let mut plan = common::single_body_plan(
+        "failed-conduction",
+        plan::Geometry::PlaneStrain,
+        BodyPlan::new("block", material, dp, lattice, Vec2::zeros(), 300.0),
+        1.3 * dp,
+        t_end,
+    );
+    plan.artificial_viscosity = None;
+    plan.thermal = Some(plan::Thermal { taylor_quinney: 0.9, conduction: true });
+    plan.spall_model = plan::SpallModel::Fail;
+    let mut sim = Simulation::new(plan);
+    let left: Vec<bool> = sim.particles.state.x.iter().map(|x| x.x < 0.0).collect();
+    for (i, &l) in left.iter().enumerate() {
+        sim.particles.state.temperature.as_mut().unwrap()[i] = if l { 400.0 } else { 300.0 };
+    }
+    sim.particles.state.failed = Some(left.clone());
+    let t0 = sim.particles.state.temperature.clone().unwrap();
+    let mut steps = 0;
+    while !sim.finished() {
+        sim.step().expect("the block stays at rest");
+        steps += 1;
+    }
+    assert!(steps > 10, "{steps} steps");
+    assert_eq!(sim.particles.state.temperature.as_ref().unwrap(), &t0, "no heat crosses a failed particle");
+    assert!(sim.particles.state.e.iter().all(|&e| e == 0.0), "and none enters e");
 }
