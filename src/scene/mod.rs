@@ -422,6 +422,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                     threshold: a.threshold,
                     ramp: a.ramp,
                     pressure_floor_pa: a.pressure_floor_pa,
+                    pair: a.pair,
                 }),
                 reach: c.reach,
                 thermal_softening: c.thermal_softening,

@@ -293,6 +293,9 @@ pub struct Activation {
     /// The impulse measures only: the pressure floor p_f (Pa) above which pressure (or traction)
     /// adds to the impulse (default 0).
     pub pressure_floor_pa: Option<f64>,
+    /// How a bond reads its two sides' measures: `mean` (default) or `larger`.
+    #[serde(default)]
+    pub pair: crate::sph::plan::PairReading,
 }
 
 fn default_shear_ratio() -> f64 {

@@ -182,12 +182,14 @@ impl Reach {
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ActivationMeasure {
-    /// Equivalent plastic strain ε_p (1), the mean of the bond's two particles: new, oxide-free
-    /// surface is made by plastic stretching of the interface (the film break-up reading of
-    /// bonding; Grujicic et al. 2004, Assadi et al. 2003 for the strain at the interface).
+    /// Equivalent plastic strain ε_p (1) of the bond's two particles (their mean, or see
+    /// [`PairReading`]): new, oxide-free surface is made by plastic stretching of the interface
+    /// (the film break-up reading of bonding; Grujicic et al. 2004, Assadi et al. 2003 for the
+    /// strain at the interface).
     PlasticStrain,
-    /// Temperature T (K), the mean of the bond's two particles: the interface heating that comes
-    /// with adiabatic shear instability (Assadi et al. 2003; Grujicic et al. 2004).
+    /// Temperature T (K) of the bond's two particles (their mean, or see [`PairReading`]): the
+    /// interface heating that comes with adiabatic shear instability (Assadi et al. 2003;
+    /// Grujicic et al. 2004).
     Temperature,
     /// Pressure p (Pa) from the equation of state, the mean of the bond's two particles at the
     /// last evaluation of the rates: the contact pressure that presses clean metal into contact
@@ -243,7 +245,7 @@ impl ActivationMeasure {
     }
 }
 
-/// Activation criterion of the bonds: measure m of the pair, threshold m0 and ramp width Δm.
+/// Activation criterion of the bonds: measure m of the pair (read by [`PairReading`]), threshold m0 and ramp width Δm.
 /// ```text
 /// strength(m) = S((m − m0)/Δm),   S(u) = 0 for u ≤ 0,  3u² − 2u³ on 0 < u < 1,  1 for u ≥ 1
 /// ```
@@ -261,6 +263,43 @@ pub struct Activation {
     /// none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pressure_floor_pa: Option<f64>,
+    /// How a bond reads the measure of its two particles (or, for the surface and contact
+    /// impulses, of its two interface points): their mean (default) or the larger of the two.
+    #[serde(skip_serializing_if = "PairReading::is_mean")]
+    pub pair: PairReading,
+}
+
+/// How a bond combines the activation measure of its two sides.
+///
+/// The mean treats the interface as one thing. Where the bodies differ it is halved by the
+/// stiff side: aluminium on steel, the steel side's plastic strain stays ≤ 0.3 while the
+/// aluminium's lip reaches 2–5 (studies/README.md, session 24), so a mean of 2 needs the
+/// aluminium at about 4. The larger side reads the criterion where it is met: the oxide film of
+/// one surface is broken by that surface's own stretching, and clean metal of the other is pressed
+/// into it (the film break-up reading of Grujicic et al. 2004 read one side at a time).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PairReading {
+    /// (m_i + m_j) / 2.
+    #[default]
+    Mean,
+    /// max(m_i, m_j).
+    Larger,
+}
+
+impl PairReading {
+    /// The bond's reading of its two sides' measures `a` and `b`.
+    pub fn read(self, a: f64, b: f64) -> f64 {
+        match self {
+            PairReading::Mean => 0.5 * (a + b),
+            PairReading::Larger => a.max(b),
+        }
+    }
+
+    /// Whether this is the default reading (left out of serialised plans).
+    pub fn is_mean(&self) -> bool {
+        *self == PairReading::Mean
+    }
 }
 
 impl Activation {

@@ -4,7 +4,7 @@
 use super::common;
 use coldspray::sph::contact::cohesive_zone::{Bonds, Fields, Secant};
 use coldspray::sph::neighbours::Neighbours;
-use coldspray::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Contact, Reach};
+use coldspray::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Contact, PairReading, Reach};
 use coldspray::sph::tensor::Vec2;
 use coldspray::sph::{Simulation, diagnostics};
 use coldspray::study::observables;
@@ -232,8 +232,13 @@ fn without_cohesive_zone_there_is_no_bond_state() {
 /// and C¹ at both ends (one-sided slopes below 1e-6 of the mean slope 1/Δm within 1e-6 Δm).
 #[test]
 fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
-    let a =
-        Activation { measure: ActivationMeasure::PlasticStrain, threshold: 0.4, ramp: 0.2, pressure_floor_pa: None };
+    let a = Activation {
+        measure: ActivationMeasure::PlasticStrain,
+        threshold: 0.4,
+        ramp: 0.2,
+        pressure_floor_pa: None,
+        pair: PairReading::Mean,
+    };
     assert_eq!(a.strength(0.0), 0.0);
     assert_eq!(a.strength(0.4), 0.0);
     assert!((a.strength(0.5) - 0.5).abs() < 1e-12);
@@ -273,6 +278,7 @@ impl GatedPair {
             threshold: 1.0,
             ramp: 0.5,
             pressure_floor_pa: None,
+            pair: PairReading::Mean,
         };
         Self::with(x, dp, activation)
     }
@@ -334,6 +340,32 @@ fn gated_bond_gains_strength_only_while_touching_and_its_work_scales_with_it() {
     assert_eq!((pair.bonds.counts.broken, pair.bonds.counts.active), (1, 0));
 }
 
+/// The pair reading: a touching pair whose sides have plastic strain 2.0 and 0.2 (threshold 1,
+/// ramp 0.5) reads 1.1 under the mean, strength S(0.2) = 3·0.04 − 2·0.008 = 0.104, and 2.0 under
+/// the larger side, a full weld; swapping the sides changes neither.
+#[test]
+fn the_larger_side_reading_welds_where_one_side_has_met_the_criterion() {
+    let dp = 1e-6;
+    let x = vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)];
+    let strength = |pair: PairReading, m: [f64; 2]| {
+        let activation = Activation {
+            measure: ActivationMeasure::PlasticStrain,
+            threshold: 1.0,
+            ramp: 0.5,
+            pressure_floor_pa: None,
+            pair,
+        };
+        let mut gated = GatedPair::with(x.clone(), dp, activation);
+        gated.bonds.activate(&gated.zone, &gated.x, &[dp; 2], Some(&m), GatedPair::DT);
+        gated.bonds.bonds[0].strength
+    };
+    for m in [[2.0, 0.2], [0.2, 2.0]] {
+        let mean = strength(PairReading::Mean, m);
+        assert!((mean - 0.104).abs() < 1e-12, "mean reading: {mean}");
+        assert_eq!(strength(PairReading::Larger, m), 1.0, "larger side");
+    }
+}
+
 /// A dormant bond whose pair slides along the interface while touching (the jetting rim, where
 /// the plastic strain that gates it is made) is neither damaged nor broken by the slip: when its
 /// measure passes the ramp it welds at full strength where the pair is, and pulling it apart along
@@ -373,6 +405,7 @@ fn pressure_impulse_accumulates_above_its_floor_while_touching() {
         threshold: 1.0,
         ramp: 2.0,
         pressure_floor_pa: Some(1e9),
+        pair: PairReading::Mean,
     };
     let mut pair = GatedPair::with(vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)], dp, activation);
     pair.lift(0.0, 0.5e9);
@@ -407,7 +440,8 @@ fn pressure_impulse_accumulates_above_its_floor_while_touching() {
 fn surface_impulse_follows_a_point_that_slides_from_partner_to_partner() {
     let (dp, dt) = (1e-6, 1e-10);
     let run = |measure: ActivationMeasure| {
-        let activation = Activation { measure, threshold: 1.0, ramp: 2.0, pressure_floor_pa: Some(1e9) };
+        let activation =
+            Activation { measure, threshold: 1.0, ramp: 2.0, pressure_floor_pa: Some(1e9), pair: PairReading::Mean };
         let zone = CohesiveZone { activation: Some(activation), ..ZONE };
         let mut bonds = Bonds::gated(3, Some(activation));
         let p = [5e9, 1e9, 1e9];
@@ -452,8 +486,13 @@ fn surface_impulse_follows_a_point_that_slides_from_partner_to_partner() {
 #[test]
 fn the_contact_impulse_over_a_pressed_face_is_the_momentum_it_took() {
     let dp = 1e-6;
-    let activation =
-        Activation { measure: ActivationMeasure::ContactImpulse, threshold: 1e5, ramp: 1.0, pressure_floor_pa: None };
+    let activation = Activation {
+        measure: ActivationMeasure::ContactImpulse,
+        threshold: 1e5,
+        ramp: 1.0,
+        pressure_floor_pa: None,
+        pair: PairReading::Mean,
+    };
     let zone = CohesiveZone { activation: Some(activation), ..ZONE };
     let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });
     let plan = common::two_blocks("cu_ofhc", 20, 6, 8, 2, dp, Vec2::new(0.0, -10.0), contact, 3e-9);

@@ -493,13 +493,13 @@ impl Bonds {
             let (i, j) = (b.i as usize, b.j as usize);
             let d = x[i] - x[j];
             let r = d.norm();
-            let pair = 0.5 * (m[i] + m[j]);
+            let pair = a.pair.read(m[i], m[j]);
             if r > 0.0 && super::touching(r, spacing_m[i], spacing_m[j]) {
                 b.normal = d / r;
                 b.closest_m = r;
                 b.lambda_max = 0.0;
                 if surface {
-                    b.impulse_pa_s = 0.5 * (points[i] + points[j]);
+                    b.impulse_pa_s = a.pair.read(points[i], points[j]);
                 } else if cumulative {
                     b.impulse_pa_s += (pair - floor).max(0.0) * dt_s;
                 }
