@@ -215,6 +215,14 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             }
             _ => {}
         }
+        if a.average_radius_m.is_some() && a.measure.is_cumulative() {
+            return Err(invalid(
+                "contact.cohesive_zone.activation.average_radius_m",
+                format!(
+                    "only measure = \"plastic_strain\", \"temperature\" or \"pressure\" is averaged, not \"{measure}\""
+                ),
+            ));
+        }
         for (name, value) in [("threshold", a.threshold), ("ramp", a.ramp)] {
             if value > max {
                 return Err(invalid(
@@ -423,6 +431,7 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
                     ramp: a.ramp,
                     pressure_floor_pa: a.pressure_floor_pa,
                     pair: a.pair,
+                    average_radius_m: a.average_radius_m,
                 }),
                 reach: c.reach,
                 thermal_softening: c.thermal_softening,

@@ -339,6 +339,22 @@ pub static PARAMS: &[Param] = &[
         },
     },
     Param {
+        path: "contact.cohesive_zone.activation.average_radius_m",
+        unit: "m",
+        min: 1e-9,
+        max: 1e-3,
+        description: "plastic_strain, temperature and pressure activations only: radius of the layer (same body, smooth weight) over which each side's field is averaged before the bond reads it (default: the particle's own value)",
+        get: |s| s.contact.cohesive_zone.as_ref().and_then(|c| c.activation.as_ref()).and_then(|a| a.average_radius_m),
+        set: |s, v| {
+            s.contact
+                .cohesive_zone
+                .as_mut()
+                .and_then(|c| c.activation.as_mut())
+                .map(|a| a.average_radius_m = Some(v))
+                .is_some()
+        },
+    },
+    Param {
         path: "deposition.separation_speed_m_per_s",
         unit: "m/s",
         min: 1e-3,

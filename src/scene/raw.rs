@@ -296,6 +296,9 @@ pub struct Activation {
     /// How a bond reads its two sides' measures: `mean` (default) or `larger`.
     #[serde(default)]
     pub pair: crate::sph::plan::PairReading,
+    /// `plastic_strain`, `temperature` or `pressure` only: the radius (m) of the layer over which
+    /// each side's field is averaged (a smooth bump weight, same body) before the bond reads it.
+    pub average_radius_m: Option<f64>,
 }
 
 fn default_shear_ratio() -> f64 {

@@ -73,6 +73,7 @@
 
 use super::body::{Particles, State};
 use super::contact::cohesive_zone::{Bonds, Secant};
+use super::contact::layer_average;
 use super::kernel::CubicSpline;
 use super::material::{Eos, Strength};
 use super::neighbours::Neighbours;
@@ -426,13 +427,11 @@ impl Simulation {
         if let (Some(bonds), Some(k)) = (self.bonds.as_mut(), self.ws.contact.as_ref()) {
             bonds.form(&self.neighbours.cross, &self.saved.x, &k.spacing_m);
             if let Some(zone) = self.plan.contact.and_then(|c| c.cohesive_zone) {
-                bonds.activate(
-                    &zone,
-                    &self.saved.x,
-                    &k.spacing_m,
-                    activation_measure(&zone, &self.saved, &self.particles.p, self.rates.interface_traction.as_deref()),
-                    0.0,
-                );
+                let point =
+                    activation_measure(&zone, &self.saved, &self.particles.p, self.rates.interface_traction.as_deref());
+                let mass = self.ws.mu.as_deref().unwrap_or(&self.particles.m);
+                let layer = layer_measure(&zone, bonds, &self.saved.x, &self.particles.body, mass, point);
+                bonds.activate(&zone, &self.saved.x, &k.spacing_m, layer.as_deref().or(point), 0.0);
             }
         }
         passes::evaluate(
@@ -476,7 +475,9 @@ impl Simulation {
             if let Some(m) = measure {
                 bonds.add_surface_impulse(&self.neighbours.cross, &state.x, &k.spacing_m, m, dt);
             }
-            bonds.activate(&zone, &state.x, &k.spacing_m, measure, dt);
+            let mass = self.ws.mu.as_deref().unwrap_or(&self.particles.m);
+            let layer = layer_measure(&zone, bonds, &state.x, &self.particles.body, mass, measure);
+            bonds.activate(&zone, &state.x, &k.spacing_m, layer.as_deref().or(measure), dt);
         }
         self.book(dt);
         Ok(dt)
@@ -1231,6 +1232,21 @@ fn kernel_average(
         &mut out,
     );
     out
+}
+
+/// The activation field averaged over the layer of radius `average_radius_m` at the particles of
+/// the bonds still gaining strength (`contact::layer_average`; `None` without a radius), `mass`
+/// the pair sums' (areal in RZ).
+fn layer_measure(
+    zone: &CohesiveZone,
+    bonds: &Bonds,
+    x: &[Vec2],
+    body: &[u32],
+    mass: &[f64],
+    point: Option<&[f64]>,
+) -> Option<Vec<f64>> {
+    let radius_m = zone.activation?.average_radius_m?;
+    Some(layer_average::layer_average(x, body, mass, point?, radius_m, &bonds.pending()))
 }
 
 /// The per-particle field a cohesive zone's activation criterion reads (`None` without one):

@@ -267,6 +267,11 @@ pub struct Activation {
     /// impulses, of its two interface points): their mean (default) or the larger of the two.
     #[serde(skip_serializing_if = "PairReading::is_mean")]
     pub pair: PairReading,
+    /// Radius L (m) of the layer over which each side's field is averaged before the bond reads it
+    /// (`contact::layer_average`): plastic strain, temperature and pressure only. `None`: the
+    /// particle's own value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub average_radius_m: Option<f64>,
 }
 
 /// How a bond combines the activation measure of its two sides.

@@ -3,6 +3,7 @@
 
 use super::common;
 use coldspray::sph::contact::cohesive_zone::{Bonds, Fields, Secant};
+use coldspray::sph::contact::layer_average::layer_average;
 use coldspray::sph::neighbours::Neighbours;
 use coldspray::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Contact, PairReading, Reach};
 use coldspray::sph::tensor::Vec2;
@@ -238,6 +239,7 @@ fn activation_ramp_is_a_c1_step_from_threshold_to_threshold_plus_ramp() {
         ramp: 0.2,
         pressure_floor_pa: None,
         pair: PairReading::Mean,
+        average_radius_m: None,
     };
     assert_eq!(a.strength(0.0), 0.0);
     assert_eq!(a.strength(0.4), 0.0);
@@ -279,6 +281,7 @@ impl GatedPair {
             ramp: 0.5,
             pressure_floor_pa: None,
             pair: PairReading::Mean,
+            average_radius_m: None,
         };
         Self::with(x, dp, activation)
     }
@@ -354,6 +357,7 @@ fn the_larger_side_reading_welds_where_one_side_has_met_the_criterion() {
             ramp: 0.5,
             pressure_floor_pa: None,
             pair,
+            average_radius_m: None,
         };
         let mut gated = GatedPair::with(x.clone(), dp, activation);
         gated.bonds.activate(&gated.zone, &gated.x, &[dp; 2], Some(&m), GatedPair::DT);
@@ -364,6 +368,60 @@ fn the_larger_side_reading_welds_where_one_side_has_met_the_criterion() {
         assert!((mean - 0.104).abs() < 1e-12, "mean reading: {mean}");
         assert_eq!(strength(PairReading::Larger, m), 1.0, "larger side");
     }
+}
+
+/// The layer average (`contact::layer_average`) of a field linear in position over a square
+/// lattice (spacing 0.25 µm, 41 × 41, uniform mass) at its centre is the field's value there to
+/// round-off (the weights are symmetric about it), a constant field averages to itself, the other
+/// body's particles (here the lower half, a field 1000 times larger) do not count, and a particle
+/// not asked for keeps its own value.
+#[test]
+fn the_layer_average_of_a_linear_field_at_a_lattice_centre_is_its_value_there() {
+    let dp = 0.25e-6;
+    let x: Vec<Vec2> = (0..41 * 41).map(|k| Vec2::new((k % 41) as f64 * dp, (k / 41) as f64 * dp)).collect();
+    let linear: Vec<f64> = x.iter().map(|p| 300.0 + 2e7 * p.x - 5e7 * p.y).collect();
+    let centre = 20 * 41 + 20;
+    let mass = vec![1.0; x.len()];
+    let one_body = vec![0u32; x.len()];
+    let avg = layer_average(&x, &one_body, &mass, &linear, 1e-6, &[centre]);
+    assert!((avg[centre] - linear[centre]).abs() < 1e-9 * linear[centre], "{} against {}", avg[centre], linear[centre]);
+    assert_eq!(avg[0], linear[0], "not asked for: unchanged");
+    let constant = vec![450.0; x.len()];
+    let avg = layer_average(&x, &one_body, &mass, &constant, 1e-6, &[centre, 0]);
+    assert!((avg[centre] - 450.0).abs() < 1e-9 && (avg[0] - 450.0).abs() < 1e-9, "{} {}", avg[centre], avg[0]);
+    // The row of the centre and above is body 0 at 450 K, below it body 1 at 1000 times that.
+    let body: Vec<u32> = x.iter().map(|p| u32::from(p.y < 20.0 * dp - 1e-12)).collect();
+    let two: Vec<f64> = body.iter().map(|&b| if b == 0 { 450.0 } else { 4.5e5 }).collect();
+    let avg = layer_average(&x, &body, &mass, &two, 1e-6, &[centre]);
+    assert!((avg[centre] - 450.0).abs() < 1e-9, "the other body leaked in: {}", avg[centre]);
+}
+
+/// A layer radius is refused with the field named where it cannot apply (a cumulative measure)
+/// or lies out of the parameter table's range, and accepted on a temperature gate.
+#[test]
+fn a_layer_radius_on_an_impulse_or_out_of_range_is_refused() {
+    let load = |measure: &str, radius: &str| {
+        coldspray::scene::Study::load(
+            &common::root("studies/al-steel-window-gated.toml"),
+            &[
+                format!("contact.cohesive_zone.activation.measure=\"{measure}\""),
+                "contact.cohesive_zone.activation.threshold=500".to_string(),
+                format!("contact.cohesive_zone.activation.average_radius_m={radius}"),
+            ],
+            &coldspray::scene::materials::default_data_dir(),
+        )
+        .map(|_| ())
+    };
+    let err = load("pressure_impulse", "2e-6").unwrap_err().to_string();
+    assert!(
+        err.contains("contact.cohesive_zone.activation.average_radius_m") && err.contains("not \"pressure_impulse\""),
+        "{err}"
+    );
+    for radius in ["0.5", "-1e-6"] {
+        let err = load("temperature", radius).unwrap_err().to_string();
+        assert!(err.contains("average_radius_m") && err.contains("[1e-9, 1e-3] m"), "{err}");
+    }
+    load("temperature", "2e-6").expect("a 2 µm layer on a temperature gate");
 }
 
 /// A dormant bond whose pair slides along the interface while touching (the jetting rim, where
@@ -406,6 +464,7 @@ fn pressure_impulse_accumulates_above_its_floor_while_touching() {
         ramp: 2.0,
         pressure_floor_pa: Some(1e9),
         pair: PairReading::Mean,
+        average_radius_m: None,
     };
     let mut pair = GatedPair::with(vec![Vec2::new(0.0, dp), Vec2::new(0.0, 0.0)], dp, activation);
     pair.lift(0.0, 0.5e9);
@@ -440,8 +499,14 @@ fn pressure_impulse_accumulates_above_its_floor_while_touching() {
 fn surface_impulse_follows_a_point_that_slides_from_partner_to_partner() {
     let (dp, dt) = (1e-6, 1e-10);
     let run = |measure: ActivationMeasure| {
-        let activation =
-            Activation { measure, threshold: 1.0, ramp: 2.0, pressure_floor_pa: Some(1e9), pair: PairReading::Mean };
+        let activation = Activation {
+            measure,
+            threshold: 1.0,
+            ramp: 2.0,
+            pressure_floor_pa: Some(1e9),
+            pair: PairReading::Mean,
+            average_radius_m: None,
+        };
         let zone = CohesiveZone { activation: Some(activation), ..ZONE };
         let mut bonds = Bonds::gated(3, Some(activation));
         let p = [5e9, 1e9, 1e9];
@@ -492,6 +557,7 @@ fn the_contact_impulse_over_a_pressed_face_is_the_momentum_it_took() {
         ramp: 1.0,
         pressure_floor_pa: None,
         pair: PairReading::Mean,
+        average_radius_m: None,
     };
     let zone = CohesiveZone { activation: Some(activation), ..ZONE };
     let contact = Some(Contact { viscosity: true, cohesive_zone: Some(zone) });

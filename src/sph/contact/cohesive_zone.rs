@@ -588,6 +588,12 @@ impl Bonds {
             .fold(0.0, f64::max)
     }
 
+    /// The particles of every unbroken bond that is still gaining strength (strength < 1): where
+    /// [`Bonds::activate`] reads its measure (with repeats, in bond order).
+    pub fn pending(&self) -> Vec<usize> {
+        self.bonds.iter().filter(|b| !b.broken && b.strength < 1.0).flat_map(|b| [b.i as usize, b.j as usize]).collect()
+    }
+
     /// Whether particle `i` has an active bond (unbroken, strength > 0).
     pub fn is_bonded(&self, i: usize) -> bool {
         self.count[i] > 0

@@ -36,6 +36,7 @@
 //! bodies or more.
 
 pub mod cohesive_zone;
+pub mod layer_average;
 pub mod wall;
 
 /// Two particles of different bodies count as in contact for the observables (contact surface,

@@ -1,0 +1,61 @@
+//! The average of a bond-activation field over a layer of fixed physical size
+//! (`[contact.cohesive_zone.activation] average_radius_m`).
+//!
+//! ```text
+//! m̄_i = Σ_j w_ij μ_j m_j / Σ_j w_ij μ_j,   w_ij = (1 − |x_i − x_j|²/L²)²  for |x_i − x_j| < L
+//! ```
+//! over the particles j of i's own body (i included, w_ii = 1), μ the mass of the pair sums
+//! (areal in RZ: the meridional plane's own measure), L the radius. Active only when the
+//! activation names a radius, and evaluated only at the particles of bonds still gaining strength
+//! (the field elsewhere is returned as it is).
+//!
+//! Why: the temperature (or plastic strain) of one particle at the interface is a point value of
+//! a field whose gradient there is set by the resolution. Heat made by the shear at the interface
+//! spreads over the thermal diffusion length √(α t) ≈ 1.4 µm in 20 ns in aluminium (α ≈ 1e-4 m²/s),
+//! about the kernel support 2h at 36–52 particles per diameter, so the interface point's
+//! temperature, and the area above a threshold, keep moving with resolution there (session 25,
+//! `reports/al-steel-window-balsara-rz-calibrated/interface_measures.csv`). A mean over a disc
+//! larger than both is a property of the layer of metal, not of one particle: on the same runs
+//! (no bonds, 20 ns after contact) the largest 2 µm mean along the interface is 548 / 547 /
+//! 536 K at 36 / 44 / 52 cells at 505 m/s and 590 / 583 / 583 K at 630 m/s. The smooth weight
+//! (zero with zero slope at L) keeps the mean continuous as particles cross the disc's edge.
+//!
+//! Cost: a sort of the particles by cells of size L once per call, then the 3 × 3 cells around
+//! each asked particle; the sums run in a fixed order (cells, then particle index), so the result
+//! does not depend on the thread count.
+
+use crate::sph::tensor::Vec2;
+
+/// `field` with its value at each particle of `at` replaced by its mean over the particles of its
+/// own body (`body`) within `radius_m` (m) of it, weighted by the smooth bump w and by `mass`
+/// (kg, or kg/m per radian in RZ). `x` positions (m). `at` may hold a particle more than once.
+pub fn layer_average(x: &[Vec2], body: &[u32], mass: &[f64], field: &[f64], radius_m: f64, at: &[usize]) -> Vec<f64> {
+    let mut out = field.to_vec();
+    if at.is_empty() {
+        return out;
+    }
+    let cell = |p: &Vec2| ((p.x / radius_m).floor() as i64, (p.y / radius_m).floor() as i64);
+    let mut order: Vec<(i64, i64, usize)> = x.iter().enumerate().map(|(j, p)| (cell(p).0, cell(p).1, j)).collect();
+    order.sort_unstable();
+    let r2 = radius_m * radius_m;
+    for &i in at {
+        let (cx, cy) = cell(&x[i]);
+        let (mut num, mut den) = (0.0, 0.0);
+        for dx in -1..=1 {
+            let lo = order.partition_point(|&(a, b, _)| (a, b) < (cx + dx, cy - 1));
+            let hi = order.partition_point(|&(a, b, _)| (a, b) <= (cx + dx, cy + 1));
+            for &(_, _, j) in &order[lo..hi] {
+                let d2 = (x[i] - x[j]).norm_squared();
+                if body[j] != body[i] || d2 >= r2 {
+                    continue;
+                }
+                let u = 1.0 - d2 / r2;
+                let w = u * u * mass[j];
+                num += w * field[j];
+                den += w;
+            }
+        }
+        out[i] = num / den;
+    }
+    out
+}
