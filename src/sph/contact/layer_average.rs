@@ -16,12 +16,14 @@
 //! temperature, and the area above a threshold, keep moving with resolution there (session 25,
 //! `reports/al-steel-window-balsara-rz-calibrated/interface_measures.csv`). A mean over a disc
 //! larger than both is a property of the layer of metal, not of one particle: on the same runs
-//! (no bonds, 20 ns after contact) the largest 2 µm mean along the interface is 548 / 547 /
-//! 536 K at 36 / 44 / 52 cells at 505 m/s and 590 / 583 / 583 K at 630 m/s. The smooth weight
-//! (zero with zero slope at L) keeps the mean continuous as particles cross the disc's edge.
+//! (no bonds, up to 20 ns after contact, post-processed with ring weights) the largest 2 µm mean
+//! along the interface is 578 / 573 / 578 / 569 K at 28 / 36 / 44 / 52 cells at 505 m/s and
+//! 633 / 627 / 631 / 618 K at 630 m/s, where the largest point temperature rises from 647 to
+//! 708 K and from 763 to 804 K. The smooth weight (zero with zero slope at L) keeps the mean
+//! continuous as particles cross the disc's edge.
 //!
-//! Cost: a sort of the particles by cells of size L once per call, then the 3 × 3 cells around
-//! each asked particle; the sums run in a fixed order (cells, then particle index), so the result
+//! Cost: a sort by cells of size L of the particles in the box around the asked ones (widened by
+//! L) once per call, then the 3 × 3 cells around each asked particle; the sums run in a fixed order (cells, then particle index), so the result
 //! does not depend on the thread count.
 
 use crate::sph::tensor::Vec2;
@@ -35,7 +37,17 @@ pub fn layer_average(x: &[Vec2], body: &[u32], mass: &[f64], field: &[f64], radi
         return out;
     }
     let cell = |p: &Vec2| ((p.x / radius_m).floor() as i64, (p.y / radius_m).floor() as i64);
-    let mut order: Vec<(i64, i64, usize)> = x.iter().enumerate().map(|(j, p)| (cell(p).0, cell(p).1, j)).collect();
+    // Only the particles inside the box around the asked ones, widened by L, can count.
+    let (mut lo, mut hi) = (x[at[0]], x[at[0]]);
+    for &i in at {
+        lo = lo.inf(&x[i]);
+        hi = hi.sup(&x[i]);
+    }
+    let (lo, hi) = (lo.add_scalar(-radius_m), hi.add_scalar(radius_m));
+    let mut order: Vec<(i64, i64, usize)> = (x.iter().enumerate())
+        .filter(|(_, p)| p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y)
+        .map(|(j, p)| (cell(p).0, cell(p).1, j))
+        .collect();
     order.sort_unstable();
     let r2 = radius_m * radius_m;
     for &i in at {
