@@ -396,6 +396,29 @@ fn the_layer_average_of_a_linear_field_at_a_lattice_centre_is_its_value_there() 
     assert!((avg[centre] - 450.0).abs() < 1e-9, "the other body leaked in: {}", avg[centre]);
 }
 
+/// The layer radius in a whole run (the plastic-strain-gated window study at 10 cells, 700 m/s, to
+/// 15 ns after contact): a layer smaller than the spacing holds only the particle itself, so every
+/// bond has exactly the strength of the run without a layer (the mean is summed as deviations from
+/// the particle's own value; summed as values, one ulp at the ramp grew to 1.3e-6 in a strength by
+/// the end); a layer of 6 µm (2.4 spacings) is read, and changes the strengths.
+#[test]
+fn a_layer_below_the_spacing_reads_the_point_value_and_a_wide_one_is_read() {
+    let strengths = |radius: Option<&str>| {
+        let mut overrides = vec!["resolution.particles_per_diameter=10", "time.end_time_s=51e-9"];
+        let set = radius.map(|r| format!("contact.cohesive_zone.activation.average_radius_m={r}"));
+        overrides.extend(set.as_deref());
+        let sim = common::run_steps(common::plan("studies/al-steel-window-gated.toml", &overrides), u64::MAX);
+        sim.bonds.expect("bonds").bonds.iter().map(|b| b.strength).collect::<Vec<f64>>()
+    };
+    let point = strengths(None);
+    assert!(point.iter().any(|&s| s > 0.0), "nothing activated: the test would show nothing");
+    let tiny = strengths(Some("1e-9"));
+    assert_eq!(tiny, point, "a layer holding only the particle reads its own value");
+    let wide = strengths(Some("6e-6"));
+    let moved = wide.iter().zip(&point).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
+    assert!(wide.len() != point.len() || moved > 0, "a 6 µm layer changed no bond");
+}
+
 /// A layer radius is refused with the field named where it cannot apply (a cumulative measure)
 /// or lies out of the parameter table's range, and accepted on a temperature gate.
 #[test]

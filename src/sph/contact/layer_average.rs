@@ -63,11 +63,13 @@ pub fn layer_average(x: &[Vec2], body: &[u32], mass: &[f64], field: &[f64], radi
                 }
                 let u = 1.0 - d2 / r2;
                 let w = u * u * mass[j];
-                num += w * field[j];
+                num += w * (field[j] - field[i]);
                 den += w;
             }
         }
-        out[i] = num / den;
+        // Summed as deviations from the particle's own value, so that a layer holding only the
+        // particle returns that value exactly (w_ii (m_i − m_i) = 0), not to within an ulp.
+        out[i] = field[i] + num / den;
     }
     out
 }
