@@ -34,6 +34,7 @@ SWEEPS = [  # (folder, threshold K, ramp K, layer radius m or "" for the point v
     ("L2_T540_nosoft_44", 540.0, 20.0, 2e-6, 44, "false"),
     ("L2_T540_nosoft_44b", 540.0, 20.0, 2e-6, 44, "false"),
     ("L2_T540_nosoft_52", 540.0, 20.0, 2e-6, 52, "false"),
+    ("L2_T540_nosoft_52b", 540.0, 20.0, 2e-6, 52, "false"),  # with the deviation-form sum
 ]
 
 
