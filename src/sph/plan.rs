@@ -191,10 +191,10 @@ pub enum ActivationMeasure {
     /// interface heating that comes with adiabatic shear instability (Assadi et al. 2003;
     /// Grujicic et al. 2004).
     Temperature,
-    /// Pressure p (Pa) from the equation of state, the mean of the bond's two particles at the
-    /// last evaluation of the rates: the contact pressure that presses clean metal into contact
-    /// through the broken film (the pressure reading of bonding, as opposed to the shear-strain one).
-    /// The strength follows the largest pressure the pair has seen while touching (strength never
+    /// Pressure p (Pa) from the equation of state of the bond's two particles (their mean, or see
+    /// [`PairReading`]) at the last evaluation of the rates: the contact pressure that presses
+    /// clean metal into contact through the broken film (the pressure reading of bonding, as
+    /// opposed to the shear-strain one). The strength follows the largest pressure the pair has seen while touching (strength never
     /// decreases), so it reads the peak contact pressure, not its duration.
     Pressure,
     /// Pressure impulse I = ∫ max(p̄ − p_f, 0) dt (Pa·s) of the pair while it touches: p̄ the mean
@@ -245,7 +245,8 @@ impl ActivationMeasure {
     }
 }
 
-/// Activation criterion of the bonds: measure m of the pair (read by [`PairReading`]), threshold m0 and ramp width Δm.
+/// Activation criterion of the bonds: measure m of the pair (read by [`PairReading`]), threshold
+/// m0 and ramp width Δm.
 /// ```text
 /// strength(m) = S((m − m0)/Δm),   S(u) = 0 for u ≤ 0,  3u² − 2u³ on 0 < u < 1,  1 for u ≥ 1
 /// ```

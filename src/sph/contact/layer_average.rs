@@ -22,9 +22,12 @@
 //! 708 K and from 763 to 804 K. The smooth weight (zero with zero slope at L) keeps the mean
 //! continuous as particles cross the disc's edge.
 //!
+//! Summed as m_i + Σ_j w_ij μ_j (m_j − m_i) / Σ_j w_ij μ_j (the same mean), so that a layer
+//! holding only the particle returns its value exactly.
+//!
 //! Cost: a sort by cells of size L of the particles in the box around the asked ones (widened by
-//! L) once per call, then the 3 × 3 cells around each asked particle; the sums run in a fixed order (cells, then particle index), so the result
-//! does not depend on the thread count.
+//! L) once per call, then the 3 × 3 cells around each asked particle. The sums run in a fixed
+//! order (cells, then particle index), so the result does not depend on the thread count.
 
 use crate::sph::tensor::Vec2;
 
