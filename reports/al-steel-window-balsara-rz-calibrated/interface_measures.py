@@ -3,7 +3,8 @@
 
 Runs: the calibrated study on steel with its `[contact.cohesive_zone]` (and activation) sections
 removed, so nothing bonds and every resolution sees the same mechanics, with the session-22
-flags, to 60 ns, snapshots every 2 ns, at 505 and 630 m/s and 28/36/44/52 cells:
+flags, to 60 ns, snapshots every 2 ns, at 455, 505 and 630 m/s and 28/36/44/52 cells (455 m/s
+and the 1 and 3 um layers: session 26):
 
     coldspray run STEEL.toml --data-dir reference-data --set particle.velocity_m_per_s=V
       --set resolution.particles_per_diameter=C --set time.end_time_s=60e-9
@@ -20,8 +21,8 @@ strength never decreases, so the gate reads a history), and reports, for the par
 interface at t_contact + 20 ns and + 40 ns, the ring area 2 pi r dp (over pi R0^2, R0 = 12.5 um)
 of those whose history passed each level. t_contact: the first snapshot's gap less one spacing,
 over the speed. The steel side's largest plastic strain and temperature at the interface are given
-too: the pair mean halves the aluminium's strain (steel <= 0.6). Last two columns: the largest
-point temperature, and the largest mean temperature over the aluminium within LAYER_M = 2 um
+too: the pair mean halves the aluminium's strain (steel <= 0.6). Last columns: the largest
+point temperature, and the largest mean temperatures over the aluminium within LAYERS_M = 1, 2, 3 um
 (weight (1 - d^2/L^2)^2 times the ring radius, as a ring's mass; the solver's
 `average_radius_m` weighs by areal mass, so this is its post-processed twin, not the same
 number), each the history maximum of the particles at the interface at the read time.
@@ -33,7 +34,7 @@ from rim_uplift import read_vtu  # the VTU reader of this page's scripts
 
 D, A0 = 25e-6, np.pi * 12.5e-6 ** 2
 STRAINS, TEMPERATURES = (2.0, 3.0, 4.0), (550.0, 600.0, 650.0)
-LAYER_M = 2e-6  # radius of the layer mean of the temperature (as `average_radius_m`)
+LAYERS_M = (1e-6, 2e-6, 3e-6)  # radii of the layer means of the temperature (as `average_radius_m`)
 
 
 def snapshot(run, k):
@@ -62,13 +63,13 @@ def interface(d, dp):
     return al[keep], near[keep]
 
 
-def layer_mean(d, ia, dp):
-    """Mean temperature over the intact aluminium within LAYER_M of each particle of `ia`."""
+def layer_mean(d, ia, dp, radius):
+    """Mean temperature over the intact aluminium within `radius` (m) of each particle of `ia`."""
     x, b, t = d["position_m"], d["body_id"], d["temperature_k"]
     al = np.where((b == 0) & (d["failed"] == 0))[0]
-    al = al[x[al, 1] < x[ia, 1].max() + LAYER_M + dp]
+    al = al[x[al, 1] < x[ia, 1].max() + radius + dp]
     dd = np.linalg.norm(x[ia, None, :] - x[None, al, :], axis=2)
-    w = np.where(dd < LAYER_M, (1 - (dd / LAYER_M) ** 2) ** 2, 0.0) * x[None, al, 0]
+    w = np.where(dd < radius, (1 - (dd / radius) ** 2) ** 2, 0.0) * x[None, al, 0]
     return (w * t[None, al]).sum(1) / w.sum(1)
 
 
@@ -81,19 +82,21 @@ def measure(run, cells, after_s):
     for k in range(k0, k1 + 1):
         d = snapshot(run, k)
         if eps is None:
-            eps, temp, layer = (np.zeros(len(d["failed"])) for _ in range(3))
+            eps, temp = np.zeros(len(d["failed"])), np.zeros(len(d["failed"]))
+            layer = np.zeros((len(LAYERS_M), len(d["failed"])))
         ia, js = interface(d, dp)
         eps[ia] = np.maximum(eps[ia], d["plastic_strain"][ia])
         temp[ia] = np.maximum(temp[ia], d["temperature_k"][ia])
         if len(ia):
-            layer[ia] = np.maximum(layer[ia], layer_mean(d, ia, dp))
+            for n, radius in enumerate(LAYERS_M):
+                layer[n, ia] = np.maximum(layer[n, ia], layer_mean(d, ia, dp, radius))
         if len(js):
             steel_eps = max(steel_eps, d["plastic_strain"][js].max())
             steel_t = max(steel_t, d["temperature_k"][js].max())
     ia, _ = interface(d, dp)
     w = 2 * np.pi * d["position_m"][ia, 0] * dp
     return ([w.sum() / A0] + [w[eps[ia] > g].sum() / A0 for g in STRAINS] + [w[temp[ia] > g].sum() / A0 for g in TEMPERATURES]
-            + [steel_eps, steel_t, temp[ia].max(), layer[ia].max()])
+            + [steel_eps, steel_t, temp[ia].max()] + [layer[n, ia].max() for n in range(len(LAYERS_M))])
 
 
 def main(root):
@@ -103,14 +106,15 @@ def main(root):
                      + ["al_plastic_strain_above_%g_area_over_a0" % g for g in STRAINS]
                      + ["al_temperature_above_%g_k_area_over_a0" % g for g in TEMPERATURES]
                      + ["steel_max_plastic_strain", "steel_max_temperature_k", "al_max_temperature_k",
-                        "al_max_layer_2um_temperature_k"])
-        for v in (505, 630):
+                       ] + ["al_max_layer_%gum_temperature_k" % (r * 1e6) for r in LAYERS_M])
+        for v in (455, 505, 630):
             for after in (20e-9, 40e-9):
                 for c in (28, 36, 44, 52):
                     run = os.path.join(root, "c%d_%d" % (c, v))
                     if os.path.exists(os.path.join(run, "summary.json")):
                         m = measure(run, c, after)
-                        out.writerow([v, c, "%.0e" % after] + ["%.2f" % x for x in m[:-3]] + ["%.0f" % x for x in m[-3:]])
+                        out.writerow([v, c, "%.0e" % after] + ["%.2f" % x for x in m[:-2 - len(LAYERS_M)]]
+                                     + ["%.0f" % x for x in m[-2 - len(LAYERS_M):]])
 
 
 if __name__ == "__main__":
