@@ -1,5 +1,5 @@
 """How the candidate bond-activation measures of the aluminium side converge with resolution
-(session 25, issue 13): `interface_measures.csv`.
+(sessions 25-26, issue 13): `interface_measures.csv` and `interface_depth_profile.csv`.
 
 Runs: the calibrated study on steel with its `[contact.cohesive_zone]` (and activation) sections
 removed, so nothing bonds and every resolution sees the same mechanics, with the session-22
@@ -99,7 +99,43 @@ def measure(run, cells, after_s):
             + [steel_eps, steel_t, temp[ia].max()] + [layer[n, ia].max() for n in range(len(LAYERS_M))])
 
 
+BANDS_M = ((0, 1e-6), (1e-6, 2e-6), (2e-6, 3e-6), (3e-6, 4e-6), (4e-6, 5e-6))
+
+
+def depth_profile(run, cells, after_s):
+    """Mean temperature of the intact aluminium at r = 3-12 um in bands of distance from the
+    nearest intact steel particle (BANDS_M), at t_contact + after_s: how the heat below the
+    interface depends on the resolution."""
+    dp = D / cells
+    d = snapshot(run, int(round((contact_time(run, dp) + after_s) / 2e-9)))
+    b, x, t = d["body_id"], d["position_m"], d["temperature_k"]
+    al, st = np.where((b == 0) & (d["failed"] == 0))[0], np.where((b == 1) & (d["failed"] == 0))[0]
+    st = st[x[st, 1] > x[al, 1].min() - 3 * dp]
+    al = al[(x[al, 1] < x[al, 1].min() + 6e-6) & (x[al, 0] > 3e-6) & (x[al, 0] < 12e-6)]
+    dist = np.linalg.norm(x[al, None, :] - x[None, st, :], axis=2).min(1)
+    return [t[al[(dist >= lo) & (dist < hi)]].mean() for lo, hi in BANDS_M]
+
+
+def ledger(run, at_s):
+    """Plastic work and artificial-viscous dissipation over the initial kinetic energy at `at_s`
+    (the history row nearest to it)."""
+    rows = list(csv.DictReader(open(os.path.join(run, "history.csv"))))
+    ke0 = float(rows[0]["kinetic_energy_j"])
+    r = min(rows, key=lambda r: abs(float(r["time_s"]) - at_s))
+    return [float(r["plastic_work_j"]) / ke0, float(r["viscous_dissipation_j"]) / ke0, float(r["kinetic_energy_j"]) / ke0]
+
+
 def main(root):
+    runs = [(v, c, os.path.join(root, "c%d_%d" % (c, v))) for v in (455, 505, 630) for c in (28, 36, 44, 52)]
+    runs = [(v, c, run) for v, c, run in runs if os.path.exists(os.path.join(run, "summary.json"))]
+    with open("interface_depth_profile.csv", "w", newline="") as f:
+        out = csv.writer(f, lineterminator="\n")
+        out.writerow(["speed_m_per_s", "particles_per_diameter", "time_after_contact_s"]
+                     + ["al_temperature_%g_to_%g_um_below_k" % (lo * 1e6, hi * 1e6) for lo, hi in BANDS_M]
+                     + ["plastic_work_over_ke0_at_60ns", "viscous_dissipation_over_ke0_at_60ns", "kinetic_energy_over_ke0_at_60ns"])
+        for v, c, run in runs:
+            out.writerow([v, c, "2e-08"] + ["%.0f" % x for x in depth_profile(run, c, 20e-9)]
+                         + ["%.3f" % x for x in ledger(run, 60e-9)])
     with open("interface_measures.csv", "w", newline="") as f:
         out = csv.writer(f, lineterminator="\n")
         out.writerow(["speed_m_per_s", "particles_per_diameter", "time_after_contact_s", "interface_area_over_a0"]
@@ -107,14 +143,11 @@ def main(root):
                      + ["al_temperature_above_%g_k_area_over_a0" % g for g in TEMPERATURES]
                      + ["steel_max_plastic_strain", "steel_max_temperature_k", "al_max_temperature_k",
                        ] + ["al_max_layer_%gum_temperature_k" % (r * 1e6) for r in LAYERS_M])
-        for v in (455, 505, 630):
-            for after in (20e-9, 40e-9):
-                for c in (28, 36, 44, 52):
-                    run = os.path.join(root, "c%d_%d" % (c, v))
-                    if os.path.exists(os.path.join(run, "summary.json")):
-                        m = measure(run, c, after)
-                        out.writerow([v, c, "%.0e" % after] + ["%.2f" % x for x in m[:-2 - len(LAYERS_M)]]
-                                     + ["%.0f" % x for x in m[-2 - len(LAYERS_M):]])
+        for after in (20e-9, 40e-9):
+            for v, c, run in runs:
+                m = measure(run, c, after)
+                out.writerow([v, c, "%.0e" % after] + ["%.2f" % x for x in m[:-2 - len(LAYERS_M)]]
+                             + ["%.0f" % x for x in m[-2 - len(LAYERS_M):]])
 
 
 if __name__ == "__main__":

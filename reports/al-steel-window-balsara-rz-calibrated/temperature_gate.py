@@ -25,7 +25,7 @@ folders of one setting are sweeps over different speeds).
 """
 import csv, os, sys
 
-SWEEPS = [  # (folder, threshold K, ramp K, layer radius m or "" for the point value, particles per diameter, thermal_softening)
+SWEEPS = [  # (folder, threshold K, ramp K, layer radius m or "" for the point value, particles per diameter, thermal_softening[, changed, value])
     ("T575_nosoft_36", 575.0, 50.0, "", 36, "false"),
     ("T650_nosoft_36", 650.0, 40.0, "", 36, "false"),
     ("T650_nosoft_44", 650.0, 40.0, "", 44, "false"),
@@ -45,17 +45,26 @@ SWEEPS = [  # (folder, threshold K, ramp K, layer radius m or "" for the point v
     ("L1_T600_44", 600.0, 20.0, 1e-6, 44, "false"),
     ("L1_T600_52", 600.0, 20.0, 1e-6, 52, "false"),
     ("L1_T600_60", 600.0, 20.0, 1e-6, 60, "false"),
+    ("L1_T600_52b", 600.0, 20.0, 1e-6, 52, "false"),
+    ("L1_T600_44b", 600.0, 20.0, 1e-6, 44, "false"),
+    ("L1_T600_36c", 600.0, 20.0, 1e-6, 36, "false"),
+    ("L1_T600_36_high", 600.0, 20.0, 1e-6, 36, "false"),
+    # the 36-cell bracket with one value changed (`--set PATH=VALUE`): the `changed` and `value` columns
+    ("L1_T600_36_h12", 600.0, 20.0, 1e-6, 36, "false", "resolution.smoothing_length_over_spacing", "1.2"),
+    ("L1_T600_36_h15", 600.0, 20.0, 1e-6, 36, "false", "resolution.smoothing_length_over_spacing", "1.5"),
+    ("L1_T600_36_c015", 600.0, 20.0, 1e-6, 36, "false", "time.courant", "0.15"),
+    ("L1_T600_36_c010", 600.0, 20.0, 1e-6, 36, "false", "time.courant", "0.1"),
 ]
 
 
 HEADER = ["activation_threshold_k", "activation_ramp_k", "average_radius_m", "thermal_softening", "particles_per_diameter",
           "speed_m_per_s", "outcome", "adhesion_energy_j", "rebound_energy_j", "bonded_fraction",
-          "bonded_length_m", "restitution", "decided_after_contact_s"]
+          "bonded_length_m", "restitution", "decided_after_contact_s", "changed", "value"]
 
 
 def key(row):
-    """A row's setting and speed: (threshold, radius, softening, cells, speed)."""
-    return (float(row[0]), row[2], row[3], int(row[4]), float(row[5]))
+    """A row's setting and speed: (threshold, radius, softening, cells, speed, changed, value)."""
+    return (float(row[0]), row[2], row[3], int(row[4]), float(row[5]), row[13], row[14])
 
 
 def main(root):
@@ -64,9 +73,10 @@ def main(root):
     kept = {}
     if os.path.exists("temperature_gate.csv"):
         for row in list(csv.reader(open("temperature_gate.csv")))[1:]:
+            row += [""] * (len(HEADER) - len(row))  # rows written before the changed/value columns
             kept[key(row)] = row
     seen = set()
-    for tag, threshold, ramp, radius, cells, soft in SWEEPS:
+    for tag, threshold, ramp, radius, cells, soft, *change in SWEEPS:
         path = os.path.join(root, tag, "sweep.csv")
         if not os.path.exists(path):
             continue
@@ -75,7 +85,7 @@ def main(root):
                    "%g" % float(x["speed_m_per_s"]), x["outcome"],
                    "%.3e" % float(x["adhesion_energy_j_per_m"]), "%.3e" % float(x["rebound_energy_j_per_m"]),
                    "%.3f" % float(x["bonded_fraction"]), "%.3e" % float(x["bonded_length_m"]),
-                   "%.4f" % float(x["restitution"]), "%.3e" % float(x["decided_after_contact_s"])]
+                   "%.4f" % float(x["restitution"]), "%.3e" % float(x["decided_after_contact_s"])] + (change or ["", ""])
             if key(row) in seen:  # a rerun (the bit-identity check of session 25): keep the first
                 continue
             seen.add(key(row))
@@ -83,7 +93,7 @@ def main(root):
     with open("temperature_gate.csv", "w", newline="") as f:
         out = csv.writer(f, lineterminator="\n")
         out.writerow(HEADER)
-        for row in sorted(kept.values(), key=lambda r: (r[2] != "", r[2], r[3], float(r[0]), int(r[4]), float(r[5]))):
+        for row in sorted(kept.values(), key=lambda r: (r[2] != "", r[2], r[3], float(r[0]), r[13], r[14], int(r[4]), float(r[5]))):
             out.writerow(row)
 
 
