@@ -3,8 +3,8 @@
 
 Runs: the calibrated study on steel with its `[contact.cohesive_zone]` (and activation) sections
 removed, so nothing bonds and every resolution sees the same mechanics, with the session-22
-flags, to 60 ns, snapshots every 2 ns, at 455, 505 and 630 m/s and 28/36/44/52 cells (455 m/s
-and the 1 and 3 um layers: session 26):
+flags, to 60 ns, snapshots every 2 ns, at 455, 505 and 630 m/s and 28/36/44/52 cells (455 m/s,
+60 cells at 455 and 505 m/s and the 1 and 3 um layers: session 26):
 
     coldspray run STEEL.toml --data-dir reference-data --set particle.velocity_m_per_s=V
       --set resolution.particles_per_diameter=C --set time.end_time_s=60e-9
@@ -126,7 +126,7 @@ def ledger(run, at_s):
 
 
 def main(root):
-    runs = [(v, c, os.path.join(root, "c%d_%d" % (c, v))) for v in (455, 505, 630) for c in (28, 36, 44, 52)]
+    runs = [(v, c, os.path.join(root, "c%d_%d" % (c, v))) for v in (455, 505, 630) for c in (28, 36, 44, 52, 60)]
     runs = [(v, c, run) for v, c, run in runs if os.path.exists(os.path.join(run, "summary.json"))]
     with open("interface_depth_profile.csv", "w", newline="") as f:
         out = csv.writer(f, lineterminator="\n")
