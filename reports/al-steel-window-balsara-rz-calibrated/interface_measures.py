@@ -22,7 +22,8 @@ interface at t_contact + 20 ns and + 40 ns, the ring area 2 pi r dp (over pi R0^
 of those whose history passed each level. t_contact: the first snapshot's gap less one spacing,
 over the speed. The steel side's largest plastic strain and temperature at the interface are given
 too: the pair mean halves the aluminium's strain (steel <= 0.6). Last columns: the largest
-point temperature, and the largest mean temperatures over the aluminium within LAYERS_M = 1, 2, 3 um
+point temperature, the largest mean temperatures and the largest mean plastic strains over the
+aluminium within LAYERS_M = 1, 2, 3 um
 (weight (1 - d^2/L^2)^2 times the ring radius, as a ring's mass; the solver's
 `average_radius_m` weighs by areal mass, so this is its post-processed twin, not the same
 number), each the history maximum of the particles at the interface at the read time.
@@ -63,9 +64,9 @@ def interface(d, dp):
     return al[keep], near[keep]
 
 
-def layer_mean(d, ia, dp, radius):
-    """Mean temperature over the intact aluminium within `radius` (m) of each particle of `ia`."""
-    x, b, t = d["position_m"], d["body_id"], d["temperature_k"]
+def layer_mean(d, ia, dp, radius, field="temperature_k"):
+    """Mean of `field` over the intact aluminium within `radius` (m) of each particle of `ia`."""
+    x, b, t = d["position_m"], d["body_id"], d[field]
     al = np.where((b == 0) & (d["failed"] == 0))[0]
     al = al[x[al, 1] < x[ia, 1].max() + radius + dp]
     dd = np.linalg.norm(x[ia, None, :] - x[None, al, :], axis=2)
@@ -84,19 +85,22 @@ def measure(run, cells, after_s):
         if eps is None:
             eps, temp = np.zeros(len(d["failed"])), np.zeros(len(d["failed"]))
             layer = np.zeros((len(LAYERS_M), len(d["failed"])))
+            layer_eps = np.zeros((len(LAYERS_M), len(d["failed"])))
         ia, js = interface(d, dp)
         eps[ia] = np.maximum(eps[ia], d["plastic_strain"][ia])
         temp[ia] = np.maximum(temp[ia], d["temperature_k"][ia])
         if len(ia):
             for n, radius in enumerate(LAYERS_M):
                 layer[n, ia] = np.maximum(layer[n, ia], layer_mean(d, ia, dp, radius))
+                layer_eps[n, ia] = np.maximum(layer_eps[n, ia], layer_mean(d, ia, dp, radius, "plastic_strain"))
         if len(js):
             steel_eps = max(steel_eps, d["plastic_strain"][js].max())
             steel_t = max(steel_t, d["temperature_k"][js].max())
     ia, _ = interface(d, dp)
     w = 2 * np.pi * d["position_m"][ia, 0] * dp
     return ([w.sum() / A0] + [w[eps[ia] > g].sum() / A0 for g in STRAINS] + [w[temp[ia] > g].sum() / A0 for g in TEMPERATURES]
-            + [steel_eps, steel_t, temp[ia].max()] + [layer[n, ia].max() for n in range(len(LAYERS_M))])
+            + [steel_eps, steel_t, temp[ia].max()] + [layer[n, ia].max() for n in range(len(LAYERS_M))]
+            + [layer_eps[n, ia].max() for n in range(len(LAYERS_M))])
 
 
 BANDS_M = ((0, 1e-6), (1e-6, 2e-6), (2e-6, 3e-6), (3e-6, 4e-6), (4e-6, 5e-6))
@@ -142,12 +146,14 @@ def main(root):
                      + ["al_plastic_strain_above_%g_area_over_a0" % g for g in STRAINS]
                      + ["al_temperature_above_%g_k_area_over_a0" % g for g in TEMPERATURES]
                      + ["steel_max_plastic_strain", "steel_max_temperature_k", "al_max_temperature_k",
-                       ] + ["al_max_layer_%gum_temperature_k" % (r * 1e6) for r in LAYERS_M])
+                       ] + ["al_max_layer_%gum_temperature_k" % (r * 1e6) for r in LAYERS_M]
+                     + ["al_max_layer_%gum_plastic_strain" % (r * 1e6) for r in LAYERS_M])
         for after in (20e-9, 40e-9):
             for v, c, run in runs:
                 m = measure(run, c, after)
-                out.writerow([v, c, "%.0e" % after] + ["%.2f" % x for x in m[:-2 - len(LAYERS_M)]]
-                             + ["%.0f" % x for x in m[-2 - len(LAYERS_M):]])
+                n = len(LAYERS_M)
+                out.writerow([v, c, "%.0e" % after] + ["%.2f" % x for x in m[:-2 - 2 * n]]
+                             + ["%.0f" % x for x in m[-2 - 2 * n:-n]] + ["%.2f" % x for x in m[-n:]])
 
 
 if __name__ == "__main__":
