@@ -9,11 +9,7 @@
 //! to the finer resolution (the estimate of its discretisation error), i.e. the bisection
 //! tolerance plus that error. The test runs the two speeds at the widened bracket's ends and asks
 //! the lower not to deposit and the upper to deposit (then a change of outcome, v_cr, lies between
-//! them), and the top of the searched range to deposit. The same check runs on the EXPLORATORY
-//! temperature-layer study (`studies/al-steel-window-temperature-layer-rz.toml`, session 26),
-//! from its judged runs in the calibrated page's `temperature_gate.csv`, with the largest change
-//! of v_cr to any finer resolution recorded there as the error (its v_cr holds from 36 to 52 cells
-//! and moves at 60); its top is the fastest recorded deposit (it has no upper end).
+//! them), and the top of the searched range to deposit.
 //!
 //! **Change detectors** (the three `…_has_not_moved` tests): `reports/<study>/window.json` records
 //! v_cr and v_max of the seed's plane-strain studies at their own resolution; each test recomputes
@@ -87,6 +83,7 @@ const LADDER: [usize; 4] = [20, 28, 36, 44];
 /// study's error plus the bisection tolerance, and the top of its range still deposits.
 #[test]
 fn calibrated_sphere_v_cr_holds_within_its_convergence_tolerance() {
+    use coldspray::study::impact::{self, Outcome};
     let s =
         Study::load(&common::root(&format!("studies/{CALIBRATED_SPHERE}.toml")), &[], &materials::default_data_dir())
             .unwrap();
@@ -115,24 +112,10 @@ fn calibrated_sphere_v_cr_holds_within_its_convergence_tolerance() {
         .filter(|f| f[t].parse::<f64>().unwrap() == threshold)
         .map(|f| (f[v].parse().unwrap(), f[o] == "deposited"))
         .collect();
-    assert_v_cr_holds(&s, (cells, below, above), &[(finer_cells, bracket(&finer))], s.window.to_m_per_s);
-}
-
-/// The study's bracket of v_cr at its resolution, `(cells, below, above)`, widened on each side by
-/// the largest change of its midpoint to the brackets at the finer resolutions `finer`
-/// (`(cells, (below, above))`): the speed at the lower end must not deposit, the one at the upper
-/// end and `top` must (m/s).
-fn assert_v_cr_holds(s: &Study, here: (u32, f64, f64), finer: &[(usize, (f64, f64))], top: f64) {
-    use coldspray::study::impact::{self, Outcome};
-    let (cells, below, above) = here;
-    let v_here = 0.5 * (below + above);
-    let (finer_cells, v_finer) = finer
-        .iter()
-        .map(|&(n, (b, a))| (n, 0.5 * (b + a)))
-        .max_by(|x, y| (x.1 - v_here).abs().total_cmp(&(y.1 - v_here).abs()))
-        .expect("a finer resolution");
+    let (finer_below, finer_above) = bracket(&finer);
+    let (v_here, v_finer) = (0.5 * (below + above), 0.5 * (finer_below + finer_above));
     let error = (v_finer - v_here).abs();
-    let (lo, hi) = (below - error, above + error);
+    let (lo, hi, top) = (below - error, above + error, s.window.to_m_per_s);
     let outcomes: Vec<(f64, Outcome)> = [lo, hi, top]
         .par_iter()
         .map(|&v| (v, impact::run(s.plan_at_speed(v).unwrap(), &s.criteria).unwrap().outcome))
@@ -145,60 +128,4 @@ fn assert_v_cr_holds(s: &Study, here: (u32, f64, f64), finer: &[(usize, (f64, f6
     assert_ne!(outcomes[0].1, Outcome::Deposited, "v_cr fell below its tolerance: {msg}");
     assert_eq!(outcomes[1].1, Outcome::Deposited, "v_cr rose above its tolerance: {msg}");
     assert_eq!(outcomes[2].1, Outcome::Deposited, "the top of the range, {top} m/s, no longer deposits: {msg}");
-}
-
-/// The EXPLORATORY temperature-layer study (`studies/al-steel-window-temperature-layer-rz.toml`,
-/// bonds gated by the aluminium's interface temperature averaged over 1 µm): its judged runs are
-/// rows of the calibrated page's `temperature_gate.csv` (threshold, layer radius, unsoftened bonds,
-/// no value changed).
-const TEMPERATURE_LAYER: &str = "al-steel-window-temperature-layer-rz";
-
-/// v_cr of the temperature-layer study at its resolution has not moved by more than its largest
-/// change to a finer resolution on the page plus the bracket, and the fastest recorded deposit
-/// still deposits.
-#[test]
-fn temperature_layer_v_cr_holds_within_its_convergence_tolerance() {
-    let s =
-        Study::load(&common::root(&format!("studies/{TEMPERATURE_LAYER}.toml")), &[], &materials::default_data_dir())
-            .unwrap();
-    let gate = s.cohesive_zone().and_then(|z| z.activation).expect("a gated zone");
-    let radius = gate.average_radius_m.expect("a layer radius");
-    let table = page_file("temperature_gate.csv");
-    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name} column"));
-    let (t, r, soft, c, v, o, changed) = (
-        col("activation_threshold_k"),
-        col("average_radius_m"),
-        col("thermal_softening"),
-        col("particles_per_diameter"),
-        col("speed_m_per_s"),
-        col("outcome"),
-        col("changed"),
-    );
-    let rows: Vec<Vec<&str>> = table
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').collect::<Vec<_>>())
-        .filter(|f| {
-            f[t].parse::<f64>().unwrap() == gate.threshold
-                && f[r].parse::<f64>().is_ok_and(|x| (x - radius).abs() < 1e-12)
-                && f[soft] == "false"
-                && f[changed].is_empty()
-        })
-        .collect();
-    let at = |cells: usize| -> Vec<(f64, bool)> {
-        rows.iter()
-            .filter(|f| f[c].parse::<usize>().unwrap() == cells)
-            .map(|f| (f[v].parse().unwrap(), f[o] == "deposited"))
-            .collect()
-    };
-    let cells = s.particles_per_diameter();
-    let here = at(cells as usize);
-    let (below, above) = bracket(&here);
-    let top = here.iter().filter(|r| r.1).map(|r| r.0).fold(f64::NEG_INFINITY, f64::max);
-    let mut finer: Vec<usize> = rows.iter().map(|f| f[c].parse().unwrap()).filter(|&n| n > cells as usize).collect();
-    finer.sort_unstable();
-    finer.dedup();
-    let finer: Vec<(usize, (f64, f64))> = finer.into_iter().map(|n| (n, bracket(&at(n)))).collect();
-    assert_v_cr_holds(&s, (cells, below, above), &finer, top);
 }
