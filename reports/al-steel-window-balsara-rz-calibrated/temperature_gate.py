@@ -53,6 +53,9 @@ SWEEPS = [  # (folder, threshold K, ramp K, layer radius m or "" for the point v
     ("L1_T600_44b", 600.0, 20.0, 1e-6, 44, "false"),
     ("L1_T600_36c", 600.0, 20.0, 1e-6, 36, "false"),
     ("L1_T600_36_high", 600.0, 20.0, 1e-6, 36, "false"),
+    ("L1_T600_36_band1", 600.0, 20.0, 1e-6, 36, "false"),
+    ("L1_T600_36_band2", 600.0, 20.0, 1e-6, 36, "false"),
+    ("L1_T600_36_band3", 600.0, 20.0, 1e-6, 36, "false"),
     # the 36-cell bracket with one value changed (`--set PATH=VALUE`): the `changed` and `value` columns
     ("L1_T600_36_h12", 600.0, 20.0, 1e-6, 36, "false", "resolution.smoothing_length_over_spacing", "1.2"),
     ("L1_T600_36_h15", 600.0, 20.0, 1e-6, 36, "false", "resolution.smoothing_length_over_spacing", "1.5"),
