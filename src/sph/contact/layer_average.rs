@@ -15,12 +15,15 @@
 //! about the kernel support 2h at 36–52 particles per diameter, so the interface point's
 //! temperature, and the area above a threshold, keep moving with resolution there (session 25,
 //! `reports/al-steel-window-balsara-rz-calibrated/interface_measures.csv`). A mean over a disc
-//! larger than both is a property of the layer of metal, not of one particle: on the same runs
-//! (no bonds, up to 20 ns after contact, post-processed with ring weights) the largest 2 µm mean
-//! along the interface is 578 / 573 / 578 / 569 K at 28 / 36 / 44 / 52 cells at 505 m/s and
-//! 633 / 627 / 631 / 618 K at 630 m/s, where the largest point temperature rises from 647 to
-//! 708 K and from 763 to 804 K. The smooth weight (zero with zero slope at L) keeps the mean
-//! continuous as particles cross the disc's edge.
+//! moves less: on the same runs (no bonds, up to 20 ns after contact, post-processed with ring
+//! weights) the largest 2 µm mean along the interface is 578 / 573 / 578 / 569 / 565 K at 28 /
+//! 36 / 44 / 52 / 60 cells at 505 m/s, where the largest point temperature rises from 647 to
+//! 708 K. It is not converged either (session 26, studies/README.md, "A 1 µm layer"): at 455 m/s
+//! the 2 and 3 µm means fall by 8–9 K from 44 to 52 cells and the 1 µm mean by 6 K (14 K at
+//! 505 m/s) from 52 to 60, as the metal under the interface cools with resolution, and a
+//! temperature gate's v_cr moves with them. The smooth
+//! weight (zero with zero slope at L) keeps the mean continuous as particles cross the disc's
+//! edge.
 //!
 //! Summed as m_i + Σ_j w_ij μ_j (m_j − m_i) / Σ_j w_ij μ_j (the same mean), so that a layer
 //! holding only the particle returns its value exactly.
