@@ -43,6 +43,14 @@ pub struct State {
     /// cleared. Checkpoints written before it existed load without it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failed: Option<Vec<bool>>,
+    /// Mean plastic strain rate of each particle's last return, Δε_p/Δt (1/s; 0 where it was
+    /// elastic); present with `eps_p`. Not a field of the physics: the next return's Newton
+    /// iteration starts from it (`JohnsonCook::radial_return_from`), so it is kept, and
+    /// checkpointed, for a restarted run to take the same path to the same bits. Checkpoints
+    /// written before it existed load without it (their first returns start from the default
+    /// guess).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plastic_rate: Option<Vec<f64>>,
 }
 
 impl State {
@@ -56,6 +64,7 @@ impl State {
         self.eps_p.clone_from(&other.eps_p);
         self.temperature.clone_from(&other.temperature);
         self.failed.clone_from(&other.failed);
+        self.plastic_rate.clone_from(&other.plastic_rate);
     }
 
     /// Whether particle `i` has failed in tension (never, without a failure model).
@@ -101,6 +110,7 @@ impl Particles {
             eps_p: plan.has_plasticity().then(|| vec![0.0; n]),
             temperature: plan.thermal.map(|_| Vec::with_capacity(n)),
             failed: plan.spall_model.fails().then(|| vec![false; n]),
+            plastic_rate: plan.has_plasticity().then(|| vec![0.0; n]),
         };
         let (mut m, mut body, mut fixed) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
         for (b, bp) in plan.bodies.iter().enumerate() {

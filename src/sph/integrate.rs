@@ -939,7 +939,13 @@ impl Simulation {
     fn update_strength(&mut self, dt: f64, rho: &[f64]) {
         let Particles { bodies, state, m, .. } = &mut self.particles;
         let (saved, rates) = (&self.saved, &self.rates);
-        let State { s: s_all, eps_p, temperature, failed, .. } = state;
+        let n = m.len();
+        // Each return starts where the particle's last return went, at its plastic rate times
+        // this Δt (the midpoint rule's half stage for its full one, the last step's full stage
+        // for the next half): 3.6 evaluations of the flow stress a plastic return instead of 7.5
+        // from the default guess (Case A at 20 cells, 50 steps from 20 ns after contact).
+        let State { s: s_all, eps_p, temperature, failed, plastic_rate, .. } = state;
+        let mut plastic_rate = eps_p.as_ref().map(|_| plastic_rate.get_or_insert_with(|| vec![0.0; n]));
         let work = &mut self.plastic_work;
         for b in bodies.iter() {
             let r = b.range.clone();
@@ -957,16 +963,24 @@ impl Simulation {
                     let mass = &m[r.clone()];
                     let work = &mut work[r.clone()];
                     let temp = temperature.as_deref().map(|t| &t[r.clone()]);
-                    s_out.par_iter_mut().zip(eps_out.par_iter_mut()).zip(work.par_iter_mut()).enumerate().for_each(
-                        |(k, ((s, eps), w))| {
+                    let rate_out =
+                        &mut plastic_rate.as_deref_mut().expect("plastic fields exist for plastic bodies")[r.clone()];
+                    s_out
+                        .par_iter_mut()
+                        .zip(eps_out.par_iter_mut())
+                        .zip(work.par_iter_mut())
+                        .zip(rate_out.par_iter_mut())
+                        .enumerate()
+                        .for_each(|(k, (((s, eps), w), rate))| {
                             // Without temperature tracking the material stays at its reference temperature.
                             let t = temp.map_or(jc.reference_temperature_k, |t| t[k]);
-                            let ret = jc.radial_return(s0[k] + ds[k] * dt, eps0[k], dt, t);
+                            let guess = (*rate > 0.0).then(|| *rate * dt);
+                            let ret = jc.radial_return_from(s0[k] + ds[k] * dt, eps0[k], dt, t, guess);
                             *s = ret.s;
                             *eps = eps0[k] + ret.d_eps_p;
                             *w = mass[k] * ret.yield_stress_pa * ret.d_eps_p / rho[k];
-                        },
-                    );
+                            *rate = ret.d_eps_p / dt;
+                        });
                 }
             }
             // A failed particle carries no deviatoric stress (and so does no plastic work).
@@ -976,6 +990,9 @@ impl Simulation {
                     work[k] = 0.0;
                     if let (Some(eps), Some(eps0)) = (eps_p.as_mut(), saved.eps_p.as_ref()) {
                         eps[k] = eps0[k];
+                    }
+                    if let Some(rate) = plastic_rate.as_deref_mut() {
+                        rate[k] = 0.0;
                     }
                 }
             }

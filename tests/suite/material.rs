@@ -82,6 +82,46 @@ fn flow_curve(jc: &JohnsonCook, eps_total: f64, dt: f64, eps_p_prev: f64, t: f64
     (ep, g3 * (eps_total - ep))
 }
 
+/// The first guess of the return's Newton iteration moves only the path to the root: from no
+/// guess, the exact increment, guesses 10⁶ times too small or large, outside the bracket, and
+/// below the rate kink, the returned yield stress agrees to 1e-12 relative and the state lies
+/// on the yield surface, for copper (n = 0.31, m = 1.09) and the substrate steel (n = 0.65,
+/// m = 1), strained and annealed, at and above room temperature. The increment itself agrees to
+/// 1e-9: the iteration stops at a residual of 1e-14 σ*, and at first yield (ε_p = 0, where
+/// σ_Y' = B n ε^(n−1) reaches ~1e15 Pa) that fixes Δε_p to only ~4e-11 relative (measured: a
+/// 4.7e-12 increment from two guesses differed by 2.6e-11 of itself).
+#[test]
+fn johnson_cook_return_root_does_not_depend_on_the_first_guess() {
+    let steel = match common::material("ss304", false).strength {
+        Strength::JohnsonCook(jc) => jc,
+        _ => panic!("the steel has Johnson–Cook data"),
+    };
+    for jc in [copper_jc(), steel] {
+        for (eps_p, temperature, dt) in [(0.0, 294.0, 1e-9), (0.3, 294.0, 2e-10), (1.5, 650.0, 5e-9)] {
+            let yield_now = jc.flow_stress(eps_p, 0.0, temperature);
+            for over in [1.001, 1.2, 3.0] {
+                let trial = Sym2::new(0.0, 0.0, over * yield_now / 3f64.sqrt());
+                let plain = jc.radial_return(trial, eps_p, dt, temperature);
+                assert!(plain.d_eps_p > 0.0);
+                let d = plain.d_eps_p;
+                for guess in [d, 1e-6 * d, 1e6 * d, -d, 1e-3 * jc.reference_strain_rate_per_s * dt, f64::INFINITY] {
+                    let ret = jc.radial_return_from(trial, eps_p, dt, temperature, Some(guess));
+                    assert!(
+                        (ret.d_eps_p - d).abs() <= 1e-9 * d,
+                        "guess {guess:e}: Δε_p {:e} against {d:e}",
+                        ret.d_eps_p
+                    );
+                    let (y, y_plain) = (ret.yield_stress_pa, plain.yield_stress_pa);
+                    assert!((y - y_plain).abs() <= 1e-12 * y_plain, "guess {guess:e}: σ_Y {y:e} against {y_plain:e}");
+                    let on_surface = jc.flow_stress(eps_p + ret.d_eps_p, ret.d_eps_p / dt, temperature);
+                    assert!((ret.yield_stress_pa - on_surface).abs() <= 1e-9 * on_surface);
+                    assert!((ret.s.von_mises_deviatoric() - ret.yield_stress_pa).abs() <= 1e-9 * on_surface);
+                }
+            }
+        }
+    }
+}
+
 /// Pure shear at a constant rate (no spin), driven through the return mapping step by step, at
 /// room temperature and at 700 K, at two strain rates: the returned von Mises stress equals the
 /// closed-form flow curve to 1e-9 relative, and it shows the rate and temperature dependence.

@@ -8,8 +8,10 @@
 //! The rate factor is floored at 1 (no softening below ε̇_0). The return is consistent: the plastic
 //! increment Δε_p solves `σ_vm* − 3 G Δε_p = σ_Y(ε_p + Δε_p, Δε_p/Δt, T)` by safeguarded Newton,
 //! so the returned state lies on the yield surface evaluated at the end-of-step strain and strain
-//! rate (Simo & Hughes, "Computational Inelasticity", 1998, §3.3). Active for bodies whose material
-//! has `strength.kind = "johnson_cook"`.
+//! rate (Simo & Hughes, "Computational Inelasticity", 1998, §3.3). The Newton iteration starts
+//! from the particle's last plastic rate times Δt when the caller has one (the integrator keeps
+//! it in the state), which changes only the path to the root, and so the last bits of the
+//! result. Active for bodies whose material has `strength.kind = "johnson_cook"`.
 
 use crate::sph::tensor::Sym2;
 use serde::Serialize;
@@ -68,7 +70,15 @@ impl JohnsonCook {
         let t_star = ((temperature_k - self.reference_temperature_k)
             / (self.melting_temperature_k - self.reference_temperature_k))
             .clamp(0.0, 1.0);
-        if t_star <= 0.0 { 1.0 } else { 1.0 - t_star.powf(self.m) }
+        // m = 1 (the substrate steel's) needs no power: glibc's pow(x, 1) is x bit for bit
+        // (checked on 3e6 random arguments), so the factor is the same.
+        if t_star <= 0.0 {
+            1.0
+        } else if self.m == 1.0 {
+            1.0 - t_star
+        } else {
+            1.0 - t_star.powf(self.m)
+        }
     }
 
     /// Rate factor 1 + C ln(ε̇/ε̇_0), floored at 1.
@@ -92,9 +102,25 @@ impl JohnsonCook {
 
     /// Radial return of the trial deviatoric stress `s_trial` over a step `dt` (s).
     pub fn radial_return(&self, s_trial: Sym2, eps_p: f64, dt: f64, temperature_k: f64) -> ReturnMapping {
+        self.radial_return_from(s_trial, eps_p, dt, temperature_k, None)
+    }
+
+    /// [`Self::radial_return`] with a first guess of the plastic increment Δε_p (e.g. the last
+    /// stage's increment scaled to this step): Newton starts there when it lies inside the
+    /// bracket. The guess moves only the path to the root (results change in the last bits),
+    /// never which root: any value is safe.
+    pub fn radial_return_from(
+        &self,
+        s_trial: Sym2,
+        eps_p: f64,
+        dt: f64,
+        temperature_k: f64,
+        guess: Option<f64>,
+    ) -> ReturnMapping {
         let theta = self.thermal_factor(temperature_k);
         let sigma_trial = s_trial.von_mises_deviatoric();
-        let static_yield = self.hardening(eps_p) * theta;
+        let (hard_0, d_hard_0) = self.hardening_and_slope(eps_p);
+        let static_yield = hard_0 * theta;
         if sigma_trial <= static_yield {
             return ReturnMapping { s: s_trial, d_eps_p: 0.0, yield_stress_pa: static_yield };
         }
@@ -107,39 +133,60 @@ impl JohnsonCook {
         // f(Δ) = σ* − 3GΔ − σ_Y(ε_p + Δ, Δ/dt) is positive at 0 and negative at σ*/3G.
         let f = |d: f64| {
             let (sigma_y, d_sigma_y) = self.flow_stress_and_slope(eps_p + d, d / dt, dt, theta);
-            (sigma_trial - three_g * d - sigma_y, -three_g - d_sigma_y)
+            (sigma_trial - three_g * d - sigma_y, -three_g - d_sigma_y, sigma_y)
         };
         let hi = sigma_trial / three_g;
-        let guess = 0.5 * (sigma_trial - static_yield) / three_g;
+        let guess = guess.filter(|g| *g > 0.0 && *g < hi).unwrap_or(0.5 * (sigma_trial - static_yield) / three_g);
         // Below Δ_k = ε̇_0 dt the rate factor is 1; above it grows as C ln(Δ/Δ_k), whose slope
         // C/Δ is singular at Δ_k, and Newton in Δ overshot and bisected about twelve times a
         // return (Al window study: 6.4 Newton steps and 12.2 bisections on average). Above the
         // kink Newton runs in y = ln Δ, where the rate factor is linear.
         let kink = dt * self.reference_strain_rate_per_s;
         let tol = 1e-15;
-        let d = if kink < hi && f(kink).0 > 0.0 {
+        // Whether the root lies above the kink, f(Δ_k) > 0, without evaluating f where a bound
+        // decides it: for n ≤ 1 the hardening is concave, so σ_Y(ε_p + Δ_k) at the reference rate
+        // lies below its tangent at ε_p, and f(Δ_k) exceeds σ* − 3GΔ_k − θ (H + H' Δ_k) (one
+        // evaluation, with its power, saved per return; the branch taken is the same).
+        let above_kink = |kink: f64| {
+            let tangent = eps_p > 0.0 && self.n <= 1.0;
+            (tangent && sigma_trial - three_g * kink - (hard_0 + d_hard_0 * kink) * theta > 0.0) || f(kink).0 > 0.0
+        };
+        let (d, sigma_y) = if kink < hi && above_kink(kink) {
+            // In y = ln Δ the rate factor is 1 + C (y − ln Δ_k): no logarithm per evaluation.
+            let ln_kink = kink.ln();
             let g = |y: f64| {
                 let d = y.exp();
-                let (fd, dfd) = f(d);
-                (fd, dfd * d)
+                let (hard, d_hard) = self.hardening_and_slope(eps_p + d);
+                let rate_f = 1.0 + self.c * (y - ln_kink);
+                let sigma_y = hard * rate_f * theta;
+                let slope = -three_g * d - theta * (d_hard * rate_f * d + hard * self.c);
+                (sigma_trial - three_g * d - sigma_y, slope, (d, sigma_y))
             };
-            let y = safeguarded_newton(&g, kink.ln(), hi.ln(), guess.clamp(kink, hi).ln(), tol, 1e-14 * sigma_trial);
-            y.exp()
+            safeguarded_newton(&g, ln_kink, hi.ln(), guess.clamp(kink, hi).ln(), tol, 1e-14 * sigma_trial).1
         } else {
-            safeguarded_newton(&f, 0.0, hi.min(kink), guess.min(kink), tol * hi.min(kink), 1e-14 * sigma_trial)
+            let x_tol = tol * hi.min(kink);
+            safeguarded_newton(&f, 0.0, hi.min(kink), guess.min(kink), x_tol, 1e-14 * sigma_trial)
         };
-        let sigma_y = self.flow_stress_and_slope(eps_p + d, d / dt, dt, theta).0;
         ReturnMapping { s: s_trial * (sigma_y / sigma_trial), d_eps_p: d, yield_stress_pa: sigma_y }
     }
 
-    /// σ_Y and dσ_Y/dΔ (Pa) at ε = ε_p + Δ, rate Δ/dt and thermal factor `theta`, sharing their
-    /// powers and logarithm: the return's Newton loop spent about a third of a Case A step in
-    /// `pow` when each evaluated its own (and the thermal factor, constant over a return, each
-    /// time). Same expressions as [`Self::flow_stress`], so the results are bit-identical.
+    /// A + B ε^n and its slope B n ε^(n−1) (Pa) from one power: ε^(n−1) = ε^n / ε.
+    #[inline]
+    fn hardening_and_slope(&self, eps: f64) -> (f64, f64) {
+        if eps > 0.0 {
+            let pow_n = eps.powf(self.n);
+            (self.a_pa + self.b_pa * pow_n, self.b_pa * self.n * pow_n / eps)
+        } else {
+            (self.a_pa, 0.0)
+        }
+    }
+
+    /// σ_Y and dσ_Y/dΔ (Pa) at ε = ε_p + Δ, rate Δ/dt and thermal factor `theta` (constant over
+    /// a return, so computed once by the caller), sharing one power between the hardening and its
+    /// slope.
     #[inline]
     fn flow_stress_and_slope(&self, eps: f64, rate: f64, dt: f64, theta: f64) -> (f64, f64) {
-        let hard = self.hardening(eps);
-        let d_hard = if eps > 0.0 { self.b_pa * self.n * eps.powf(self.n - 1.0) } else { 0.0 };
+        let (hard, d_hard) = self.hardening_and_slope(eps);
         let ratio = rate / self.reference_strain_rate_per_s;
         let (rate_f, d_rate_f) =
             if ratio > 1.0 { (1.0 + self.c * ratio.ln(), self.c / (rate * dt)) } else { (1.0, 0.0) };
@@ -147,31 +194,45 @@ impl JohnsonCook {
     }
 }
 
-/// The root of a decreasing `f` (value and slope) bracketed by `lo` (f > 0) and `hi` (f < 0):
-/// Newton from `x0`, a bisection whenever a step leaves the bracket; ends when a step or the
-/// bracket is below `x_tol` or |f| below `f_tol`.
-fn safeguarded_newton(f: &dyn Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64, x0: f64, x_tol: f64, f_tol: f64) -> f64 {
+/// The root of a decreasing `f` (value, slope and what the caller keeps of the evaluation)
+/// bracketed by `lo` (f > 0) and `hi` (f < 0): Newton from `x0`, a bisection whenever a step
+/// leaves the bracket; ends when a step or the bracket is below `x_tol` or |f| below `f_tol`.
+/// Returns the last point evaluated and what its evaluation kept: where a Newton step below
+/// `x_tol` ends it, that point is within `x_tol` of the step's end (the residual there is below
+/// |f'| x_tol), and no evaluation is spent on the step's end itself.
+fn safeguarded_newton<K: Copy>(
+    f: &dyn Fn(f64) -> (f64, f64, K),
+    mut lo: f64,
+    mut hi: f64,
+    x0: f64,
+    x_tol: f64,
+    f_tol: f64,
+) -> (f64, K) {
     let mut x = if x0 > lo && x0 < hi { x0 } else { 0.5 * (lo + hi) };
-    for _ in 0..100 {
-        let (fx, dfx) = f(x);
+    let mut last;
+    let mut iterations = 0;
+    loop {
+        let (fx, dfx, kept) = f(x);
+        last = (x, kept);
+        iterations += 1;
         if fx > 0.0 {
             lo = x
         } else {
             hi = x
         }
-        if fx.abs() <= f_tol || hi - lo <= x_tol {
+        if fx.abs() <= f_tol || hi - lo <= x_tol || iterations == 100 {
             break;
         }
         let next = x - fx / dfx;
         if next > lo && next < hi {
             let step = (next - x).abs();
-            x = next;
             if step <= x_tol {
                 break;
             }
+            x = next;
         } else {
             x = 0.5 * (lo + hi);
         }
     }
-    x
+    last
 }
