@@ -29,7 +29,7 @@ SCENES=(studies/cu-steel-700.toml studies/cu-steel-700-rz.toml)
 
 echo "building this checkout" >&2
 (cd "$ROOT" && cargo build --release --quiet)
-NEW=$ROOT/target/release/coldspray
+NEW=${CARGO_TARGET_DIR:-$ROOT/target}/release/coldspray
 BASE_DIR=$CACHE/base-$BASE
 if [ ! -x "$BASE_DIR/target/release/coldspray" ]; then
   echo "building the baseline $BASE in $BASE_DIR (minutes)" >&2
