@@ -7,13 +7,14 @@
 //! byte count followed by the values as little-endian raw bytes (`header_type="UInt64"`,
 //! `byte_order="LittleEndian"`). The reason is size: a 14 716-particle snapshot of Case A took
 //! 3 121 137 bytes in the earlier ASCII encoding (9 significant digits) and takes 1 900 173 bytes
-//! raw (0.61 of it; 129 bytes a particle with temperature), and the values are exact (bit for bit
-//! the simulation's `f64`s), not rounded to text.
+//! raw (0.61 of it; 129 bytes a particle with temperature, 146 since the two heat ledgers joined
+//! it), and the values are exact (bit for bit the simulation's `f64`s), not rounded to text.
 //!
 //! Arrays: `position_m` (Float64, 3 components, z = 0) as the points; vertex cells
 //! (`connectivity`, `offsets` Int64, `types` UInt8 = 1); point data `velocity_m_per_s` (3
 //! components), `density_kg_per_m3`, `pressure_pa`, `von_mises_pa`, `plastic_strain`,
-//! `temperature_k` (thermal runs only), `failed` (1 for a particle failed in tension, under
+//! `temperature_k`, `viscous_heat_j_per_kg` and `plastic_heat_j_per_kg` (thermal runs only: the
+//! heat each particle has received from the artificial viscosity and from plastic work), `failed` (1 for a particle failed in tension, under
 //! `spall_model = "fail"` only), with a cohesive zone `bond_strength` (the largest
 //! strength among a particle's unbroken bonds, 0..1; under `thermal_softening` also
 //! `bond_capacity`, the largest of strength × the thermal factor of the bond's weaker side, the
@@ -115,6 +116,10 @@ pub fn write_vtu(path: &Path, sim: &Simulation) -> io::Result<()> {
     ];
     if let Some(t) = &st.temperature {
         point_data.push(f64s("temperature_k", 1, n, t.iter().copied()));
+    }
+    if let (Some(vh), Some(ph)) = (&st.viscous_heat, &st.plastic_heat) {
+        point_data.push(f64s("viscous_heat_j_per_kg", 1, n, vh.iter().copied()));
+        point_data.push(f64s("plastic_heat_j_per_kg", 1, n, ph.iter().copied()));
     }
     if let Some(f) = &st.failed {
         point_data.push(f64s("failed", 1, n, f.iter().map(|&f| if f { 1.0 } else { 0.0 })));

@@ -51,6 +51,15 @@ pub struct State {
     /// guess).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plastic_rate: Option<Vec<f64>>,
+    /// Heat each particle has received from the artificial viscosity, ∫ q_visc dt (J/kg);
+    /// present with `temperature`. A diagnostic of where heat comes from (snapshots carry it),
+    /// not read by the physics; kept in the state so that a restarted run writes the same.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscous_heat: Option<Vec<f64>>,
+    /// Heat each particle has received from plastic work, Σ β σ_Y Δε_p / ρ (J/kg, the
+    /// Taylor–Quinney share); present with `temperature`, a diagnostic like `viscous_heat`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plastic_heat: Option<Vec<f64>>,
 }
 
 impl State {
@@ -65,6 +74,8 @@ impl State {
         self.temperature.clone_from(&other.temperature);
         self.failed.clone_from(&other.failed);
         self.plastic_rate.clone_from(&other.plastic_rate);
+        self.viscous_heat.clone_from(&other.viscous_heat);
+        self.plastic_heat.clone_from(&other.plastic_heat);
     }
 
     /// Whether particle `i` has failed in tension (never, without a failure model).
@@ -111,6 +122,8 @@ impl Particles {
             temperature: plan.thermal.map(|_| Vec::with_capacity(n)),
             failed: plan.spall_model.fails().then(|| vec![false; n]),
             plastic_rate: plan.has_plasticity().then(|| vec![0.0; n]),
+            viscous_heat: plan.thermal.map(|_| vec![0.0; n]),
+            plastic_heat: plan.thermal.map(|_| vec![0.0; n]),
         };
         let (mut m, mut body, mut fixed) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
         for (b, bp) in plan.bodies.iter().enumerate() {

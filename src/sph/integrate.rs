@@ -930,6 +930,14 @@ impl Simulation {
                 let cond = conducted.map_or(0.0, |d| d[i]);
                 *t = t0[i] + dt * (cond + heat[i] / k.c_p[i] + thermoelastic);
             });
+            // The heat ledgers per particle follow T's update: the viscous share here, the plastic
+            // share from the start of the step, added to by `plastic_heating`.
+            if let (Some(vh), Some(vh0)) = (state.viscous_heat.as_mut(), saved.viscous_heat.as_ref()) {
+                vh.par_iter_mut().enumerate().for_each(|(i, q)| *q = vh0[i] + dt * heat[i]);
+            }
+            if let (Some(ph), Some(ph0)) = (state.plastic_heat.as_mut(), saved.plastic_heat.as_ref()) {
+                ph.clone_from(ph0);
+            }
         }
     }
 
@@ -1062,7 +1070,11 @@ impl Simulation {
                 let r = b.range.clone();
                 let heat = th.taylor_quinney / b.material.thermal.specific_heat_j_per_kg_k;
                 let (work, mass) = (&self.plastic_work[r.clone()], &m[r.clone()]);
-                t[r].par_iter_mut().enumerate().for_each(|(k, t)| *t += heat * work[k] / mass[k]);
+                t[r.clone()].par_iter_mut().enumerate().for_each(|(k, t)| *t += heat * work[k] / mass[k]);
+                if let Some(ph) = state.plastic_heat.as_mut() {
+                    let share = th.taylor_quinney;
+                    ph[r].par_iter_mut().enumerate().for_each(|(k, q)| *q += share * work[k] / mass[k]);
+                }
             }
         }
     }

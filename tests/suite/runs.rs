@@ -24,6 +24,18 @@ fn case_a_coarse_runs_and_flattens() {
     assert!(o.crater_depth_m > 0.0);
     assert!(diagnostics::max_plastic_strain(&sim) > 0.5);
     assert!(diagnostics::max_temperature(&sim).unwrap() > 350.0);
+    // The per-particle heat ledgers add up to the run's: Σ m q_visc-heat = the viscous
+    // dissipation, Σ m plastic heat = β × the plastic work (the same terms, summed in another
+    // order).
+    let m = &sim.particles.m;
+    let total = |q: &Option<Vec<f64>>| -> f64 { q.as_ref().unwrap().iter().zip(m).map(|(q, m)| q * m).sum() };
+    let (viscous, plastic) = (total(&st.viscous_heat), total(&st.plastic_heat));
+    let ledger = sim.ledger;
+    let beta = sim.plan.thermal.unwrap().taylor_quinney;
+    assert!(ledger.viscous_dissipation_j_per_m > 0.0 && ledger.plastic_work_j_per_m > 0.0);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    assert!(close(viscous, ledger.viscous_dissipation_j_per_m), "{viscous} against {ledger:?}");
+    assert!(close(plastic, beta * ledger.plastic_work_j_per_m), "{plastic} against β {beta} × {ledger:?}");
 }
 
 fn summary_numbers(threads: usize, integrator: &str) -> serde_json::Value {
@@ -290,6 +302,8 @@ fn vtu_snapshot_round_trips() {
         ("von_mises_pa", "Float64", 1, st.s.iter().map(|s| s.von_mises_deviatoric()).collect()),
         ("plastic_strain", "Float64", 1, st.eps_p.clone().unwrap()),
         ("temperature_k", "Float64", 1, st.temperature.clone().unwrap()),
+        ("viscous_heat_j_per_kg", "Float64", 1, st.viscous_heat.clone().unwrap()),
+        ("plastic_heat_j_per_kg", "Float64", 1, st.plastic_heat.clone().unwrap()),
         ("specific_internal_energy_j_per_kg", "Float64", 1, st.e.clone()),
         ("body_id", "Float64", 1, p.body.iter().map(|b| *b as f64).collect()),
         ("fixed", "Float64", 1, p.fixed.iter().map(|f| if *f { 1.0 } else { 0.0 }).collect()),
@@ -302,9 +316,11 @@ fn vtu_snapshot_round_trips() {
     }
     // The values are not trivially constant (so a shifted offset could not match by chance): both
     // bodies, a moving particle over a still substrate, densities that differ.
-    let body = &arrays[11].values;
+    let named = |name: &str| &arrays.iter().find(|a| a.name == name).unwrap().values;
+    let body = named("body_id");
     assert!(body.contains(&0.0) && body.contains(&1.0));
-    assert!(arrays[4].values.iter().any(|v| *v != 0.0) && arrays[4].values.contains(&0.0));
+    let velocity = named("velocity_m_per_s");
+    assert!(velocity.iter().any(|v| *v != 0.0) && velocity.contains(&0.0));
     assert!(st.rho.iter().any(|r| *r != st.rho[0]));
 }
 
