@@ -601,7 +601,7 @@ fn conduct<W: hoop::PairWeight>(
     dt: &mut [f64],
 ) {
     let mirror_vec = super::tensor::mirror_vec;
-    heat_conduction::accumulate(weight, same.0, same.1, x, mass, rho, volume, temp, cond, h, None, |x| x, dt);
+    heat_conduction::accumulate_same_body(weight, same.0, same.1, x, (mass, rho, volume), temp, cond, h, dt);
     if let Some((ml, mk)) = mirror {
         heat_conduction::accumulate(weight, ml, mk, x, mass, rho, volume, temp, cond, h, None, mirror_vec, dt);
     }

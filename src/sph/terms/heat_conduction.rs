@@ -15,6 +15,8 @@
 //! a failed side is skipped, so the sum stays antisymmetric. Active when the plan's `thermal.conduction` is on; otherwise no pass runs and no
 //! conductivity array exists.
 
+use super::hoop::PairWeight;
+use crate::sph::lanes::{BLOCK, Isa};
 use crate::sph::neighbours::{PairKernel, PairList};
 use crate::sph::tensor::Vec2;
 use rayon::prelude::*;
@@ -51,13 +53,136 @@ pub fn pair_conductivity(k_i: f64, k_j: f64) -> f64 {
 /// Singularity guard η² in units of h².
 const ETA_SQ: f64 = 0.01;
 
+/// Add the conduction rate of every particle to `dtemp_dt` (K/s) over the same-body pair list,
+/// in vector lanes (`sph::lanes`): each particle's pairs are taken in blocks, the pair term is
+/// evaluated over the block in one loop the compiler vectorises (the division with it), and the
+/// terms are then summed one by one in pair order, skipping pairs with a failed neighbour, so
+/// the rate is that of the plain pair loop of [`accumulate`] bit for bit. `volume` is m_j/ρ_j
+/// per particle (read in place of the pair's own quotient when the weight is 1).
+#[allow(clippy::too_many_arguments)]
+pub fn accumulate_same_body<W: PairWeight>(
+    weight: &W,
+    list: &PairList,
+    kern: &PairKernel,
+    x: &[Vec2],
+    (m, rho, volume): (&[f64], &[f64], &[f64]),
+    (temperature, failed): (&[f64], Option<&[bool]>),
+    cond: &Conductivity,
+    h: f64,
+    dtemp_dt: &mut [f64],
+) {
+    let isa = Isa::detect();
+    // What the unchecked reads of `SameBody::lanes` rely on.
+    let n = x.len();
+    assert!(kern.grad_w.len() == list.len(), "kernel values of another list");
+    assert!(list.indices_below(n), "a neighbour index beyond the particles");
+    assert!([m.len(), rho.len(), volume.len(), temperature.len(), cond.k_same_body.len()].iter().all(|&l| l == n));
+    assert!(failed.is_none_or(|f| f.len() == n), "failed flags of another particle set");
+    let row = SameBody { weight, list, kern, x, m, rho, volume, temperature, failed, eta2: ETA_SQ * h * h };
+    dtemp_dt.par_iter_mut().enumerate().for_each(|(i, d)| {
+        if failed.is_some_and(|f| f[i]) {
+            return;
+        }
+        let sum = match isa {
+            Isa::Baseline => row.sum(i, cond.k_same_body[i]),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Isa::detect` picks this only where the processor has AVX2.
+            Isa::Avx2 => unsafe { row.sum_avx2(i, cond.k_same_body[i]) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above, for AVX-512F.
+            Isa::Avx512 => unsafe { row.sum_avx512(i, cond.k_same_body[i]) },
+        };
+        *d += sum / (rho[i] * cond.c_p[i]);
+    });
+}
+
+/// What the same-body conduction sum of one particle reads.
+struct SameBody<'a, W> {
+    weight: &'a W,
+    list: &'a PairList,
+    kern: &'a PairKernel,
+    x: &'a [Vec2],
+    m: &'a [f64],
+    rho: &'a [f64],
+    volume: &'a [f64],
+    temperature: &'a [f64],
+    failed: Option<&'a [bool]>,
+    /// η² h² (m²).
+    eta2: f64,
+}
+
+impl<W: PairWeight> SameBody<'_, W> {
+    /// Σ_j V_j k_ij (T_i − T_j) r_ij·∇W / (r² + η²h²) of particle i with pair conductivity
+    /// `k_ij` (W K/m⁴ before the 1/(ρ c_p)), in the order and with the operations of
+    /// [`accumulate`]'s loop. Lanes past the particle's row compute pairs of the next rows (past
+    /// the list's end they repeat its last pair), which are not summed.
+    #[inline(always)]
+    fn sum(&self, i: usize, k_ij: f64) -> f64 {
+        let SameBody { weight, list, kern, x, m, rho, volume, temperature, failed, eta2 } = *self;
+        let (x_i, t_i) = (x[i], temperature[i]);
+        let range = list.range(i);
+        let last = list.len().saturating_sub(1);
+        let mut sum = 0.0;
+        let mut start = range.start;
+        while start < range.end {
+            let count = BLOCK.min(range.end - start);
+            let mut term = [0.0; BLOCK];
+            for (l, term) in term.iter_mut().enumerate() {
+                let k = (start + l).min(last);
+                // SAFETY: k ≤ last < the list's length, that of the kernel gradients, and every j
+                // of the list is below the particle count, the length of every field (both
+                // checked in `accumulate_same_body`).
+                let (g, x_j, t_j, vol_j) = unsafe {
+                    let j = *list.j.get_unchecked(k) as usize;
+                    let x_j = *x.get_unchecked(j);
+                    // m_j · 1 / ρ_j is V_j to the bit; the ring weight keeps the order of operations.
+                    let vol_j = if W::UNIT {
+                        *volume.get_unchecked(j)
+                    } else {
+                        *m.get_unchecked(j) * weight.weight_of(x_i.x, x_j.x) / *rho.get_unchecked(j)
+                    };
+                    (*kern.grad_w.get_unchecked(k), x_j, *temperature.get_unchecked(j), vol_j)
+                };
+                let (rx, ry) = (x_i.x - x_j.x, x_i.y - x_j.y);
+                *term = vol_j * k_ij * (t_i - t_j) * (rx * g.x + ry * g.y) / ((rx * rx + ry * ry) + eta2);
+            }
+            match failed {
+                None => term[..count].iter().for_each(|t| sum += t),
+                Some(f) => {
+                    for (l, t) in term[..count].iter().enumerate() {
+                        if !f[list.j[start + l] as usize] {
+                            sum += t;
+                        }
+                    }
+                }
+            }
+            start += count;
+        }
+        sum
+    }
+
+    /// [`SameBody::sum`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sum_avx2(&self, i: usize, k_ij: f64) -> f64 {
+        self.sum(i, k_ij)
+    }
+
+    /// [`SameBody::sum`] compiled for AVX-512.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn sum_avx512(&self, i: usize, k_ij: f64) -> f64 {
+        self.sum(i, k_ij)
+    }
+}
+
 /// Add the conduction rate of every particle to `dtemp_dt` (K/s), over one pair list; with
 /// `touching` (the lattice spacing per particle: a cross-body list), only pairs closer than their
 /// mean spacing. `volume` is m_j/ρ_j per particle (read in place of the pair's own quotient when
 /// the weight is 1); without `touching` the list is of one body's pairs. Pairs with a `failed`
 /// particle are skipped.
 #[allow(clippy::too_many_arguments)]
-pub fn accumulate<W: super::hoop::PairWeight>(
+pub fn accumulate<W: PairWeight>(
     weight: &W,
     list: &PairList,
     kern: &PairKernel,
