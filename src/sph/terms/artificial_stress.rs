@@ -58,6 +58,13 @@ pub trait TensileCorrection: Sync {
     fn ratio(&self, w_i: f64, w_j: f64, w_ij: f64) -> f64 {
         2.0 * w_ij / (w_i + w_j)
     }
+    /// Whether the pair may have clumped: W(r_ij) above the mean W̄_ij of the two sides'
+    /// W(κ d) (true also where that comparison is undefined). Where it has not, the term is
+    /// zero, so a block of pairs none of which may have clumped needs no term at all.
+    #[inline(always)]
+    fn may_clump(&self, w_i: f64, w_j: f64, w_ij: f64) -> bool {
+        !(2.0 * w_ij <= w_i + w_j)
+    }
     /// The term from R_i, R_j, the ratio and its n-th power, without branches: the pieces of
     /// [`TensileCorrection::pair`] for the lanes of the momentum loop, which raise a block of
     /// ratios to the power at once (`pair` is these pieces).
@@ -93,6 +100,10 @@ impl TensileCorrection for Off {
     #[inline(always)]
     fn pair(&self, _: (Sym2, f64), _: (Sym2, f64), _: f64) -> Sym2 {
         Sym2::ZERO
+    }
+    #[inline(always)]
+    fn may_clump(&self, _: f64, _: f64, _: f64) -> bool {
+        false
     }
     #[inline(always)]
     fn exponent(&self) -> i32 {

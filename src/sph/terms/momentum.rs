@@ -271,7 +271,7 @@ fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
         visc_power: [0.0; BLOCK],
         tensile_power: [0.0; BLOCK],
     };
-    let (mut pi, mut ratio, mut m) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+    let (mut pi, mut w_pair, mut w_side, mut m) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
     let (mut gx, mut gy, mut vx, mut vy) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
     let mut r = [[0.0; BLOCK]; 3];
     for l in 0..BLOCK {
@@ -305,9 +305,25 @@ fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
         (vx[l], vy[l]) = (v_i.x - v_j.x, v_i.y - v_j.y);
         pi[l] = visc.pi_of(vx[l] * rx + vy[l] * ry, rx * rx + ry * ry, 0.5 * (c_i + c_j), 0.5 * (rho_i + rho_j))
             * (0.5 * (switch_i + switch_j));
-        ratio[l] = tensile.ratio(w_i, w_j, w);
+        (w_pair[l], w_side[l]) = (w, w_j);
         (gx[l], gy[l], m[l]) = (g.x, g.y, m_j);
         (r[0][l], r[1][l], r[2][l]) = (r_j.xx, r_j.yy, r_j.xy);
+    }
+    // Most blocks hold no pair that has clumped: their artificial-stress terms are zero and the
+    // ratio, its power and the term are skipped (the sums get the same values: a zero term adds
+    // nothing to the pair's acceleration and power).
+    if !(0..BLOCK).any(|l| tensile.may_clump(w_i, w_side[l], w_pair[l])) {
+        for l in 0..BLOCK {
+            let (gx, gy, m_j) = (gx[l], gy[l], m[l]);
+            out.acc[0][l] = -(gx * pi[l]) * m_j;
+            out.acc[1][l] = -(gy * pi[l]) * m_j;
+            out.visc_power[l] = 0.5 * m_j * pi[l] * (vx[l] * gx + vy[l] * gy);
+        }
+        return out;
+    }
+    let mut ratio = [0.0; BLOCK];
+    for l in 0..BLOCK {
+        ratio[l] = tensile.ratio(w_i, w_side[l], w_pair[l]);
     }
     let n = tensile.exponent();
     let mut power = [1.0; BLOCK];
