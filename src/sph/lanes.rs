@@ -1,6 +1,6 @@
 //! Vector lanes for the pair loops: which instruction set the blocked loops run with.
 //!
-//! The hot pair loops (kernel values, velocity gradient, momentum) take each particle's pairs in
+//! The hot pair loops (kernel values, momentum, same-body conduction) take each particle's pairs in
 //! blocks of [`BLOCK`], gather the neighbour fields into lanes, evaluate the pair formula over the
 //! lanes in one loop the compiler vectorises, and then sum the per-pair results one by one in
 //! pair order. The lanes do exactly the scalar operations (Rust never contracts a multiply and
