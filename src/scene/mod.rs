@@ -373,12 +373,6 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
         bodies.push(BodyPlan::new("substrate", m, dp, lattice, Vec2::zeros(), t));
     }
     let two_bodies = bodies.len() > 1;
-    if scene.time.integrator == plan::Integrator::Leapfrog && two_bodies && scene.contact.cohesive_zone.is_some() {
-        return Err(invalid(
-            "time.integrator",
-            "\"leapfrog\" is not available with a cohesive zone (the bonds' secant work needs the midpoint rule's corrector stage); use \"midpoint\" (allowed: \"midpoint\", \"leapfrog\")".into(),
-        ));
-    }
     let has_spall_strength =
         bodies.iter().any(|b| matches!(&b.material.eos, Eos::MieGruneisen(mg) if mg.spall_strength_pa.is_some()));
     if !scene.spall_model.is_cut_off() && !has_spall_strength {

@@ -38,9 +38,13 @@
 //! at x_{n+1} its Case A shapes converged only at first order in Δt: flattening error 5.0e-3 /
 //! 2.7e-3 / 1.4e-3 at C = 0.3 / 0.15 / 0.075, against 3e-4 of this scheme at C = 0.3), and an
 //! Adams–Bashforth-2 predictor in place of Euler's (stable and dissipative on the oscillator,
-//! but stable only to hλ ≈ −0.5 on damping: Case A at 20 cells blew up at 46 ns). Not
-//! available with a cohesive zone: the bonds' secant work (`contact::cohesive_zone`) is written
-//! for the midpoint rule's corrector stage. Time step (Monaghan 1992; Gray et al. 2001):
+//! but stable only to hλ ≈ −0.5 on damping: Case A at 20 cells blew up at 46 ns). With a
+//! cohesive zone the leapfrog's bonds form before each evaluation, carry the law's traction at
+//! the evaluated positions (the midpoint rule's corrector instead sets the force so that its work
+//! over the step is the law's exactly: `contact::cohesive_zone`) and commit their history after
+//! the last kick; their work is booked like every other rate, each kick's half. A bond that
+//! crosses λ_max or δc inside a step therefore does the law's work only to first order in Δt, and
+//! that error is part of the run's energy error. Time step (Monaghan 1992; Gray et al. 2001):
 //! Δt = min(C h / max_i(c_i + |v_i|), a · min_i sqrt(h / |dv_i/dt|)), C the plan's Courant number
 //! (0.3 by default), a its acceleration factor (0.25); with conduction also Δt ≤ 0.1 h² ρ c_p / k.
 //! Steps are shortened to land on output
@@ -119,8 +123,6 @@ pub enum SimulationError {
         "invariant broken at step {step} (t = {time_s:.6e} s): {invariant} = {value:.4e}, limit {limit:.4e}{where_}"
     )]
     Invariant { step: u64, time_s: f64, invariant: &'static str, value: f64, limit: f64, where_: String },
-    #[error("the {integrator} integrator does not support {what}")]
-    Unsupported { integrator: &'static str, what: &'static str },
     #[error(
         "energy budget drifted at step {step} (t = {time_s:.6e} s): |ΔE| = {drift:.3e} of the initial kinetic energy, above the limit {limit:e} (time step too large for the contact or the material: lower time.courant)"
     )]
@@ -383,7 +385,7 @@ impl Simulation {
     pub fn rates_now(&mut self) -> Rates {
         let kept = self.rates_fresh.then(|| (self.particles.p.clone(), self.particles.c.clone()));
         let mut rates = Rates::new(&self.plan, self.particles.len());
-        self.evaluate_into(&mut rates);
+        self.evaluate_into(&mut rates, false);
         if let Some((p, c)) = kept {
             (self.particles.p, self.particles.c) = (p, c);
         }
@@ -424,16 +426,7 @@ impl Simulation {
             self.rebuild_neighbours();
         }
         self.saved.copy_from(&self.particles.state);
-        if let (Some(bonds), Some(k)) = (self.bonds.as_mut(), self.ws.contact.as_ref()) {
-            bonds.form(&self.neighbours.cross, &self.saved.x, &k.spacing_m);
-            if let Some(zone) = self.plan.contact.and_then(|c| c.cohesive_zone) {
-                let point =
-                    activation_measure(&zone, &self.saved, &self.particles.p, self.rates.interface_traction.as_deref());
-                let mass = self.ws.mu.as_deref().unwrap_or(&self.particles.m);
-                let layer = layer_measure(&zone, bonds, &self.saved.x, &self.particles.body, mass, point);
-                bonds.activate(&zone, &self.saved.x, &k.spacing_m, layer.as_deref().or(point), 0.0);
-            }
-        }
+        self.bonds_before_evaluation();
         passes::evaluate(
             &self.plan,
             &self.kernel,
@@ -464,6 +457,32 @@ impl Simulation {
         );
         self.particles.state = half;
         self.advance(dt, Positions::Move);
+        self.bonds_after_step(dt);
+        self.book(dt);
+        Ok(dt)
+    }
+
+    /// With a cohesive zone, before the rates are evaluated at the current state: bonds form
+    /// between the touching pairs there, and the activation ramp reads the point measure (no
+    /// time has passed, so a cumulative measure adds nothing).
+    fn bonds_before_evaluation(&mut self) {
+        if let (Some(bonds), Some(k)) = (self.bonds.as_mut(), self.ws.contact.as_ref()) {
+            let state = &self.particles.state;
+            bonds.form(&self.neighbours.cross, &state.x, &k.spacing_m);
+            if let Some(zone) = self.plan.contact.and_then(|c| c.cohesive_zone) {
+                let point =
+                    activation_measure(&zone, state, &self.particles.p, self.rates.interface_traction.as_deref());
+                let mass = self.ws.mu.as_deref().unwrap_or(&self.particles.m);
+                let layer = layer_measure(&zone, bonds, &state.x, &self.particles.body, mass, point);
+                bonds.activate(&zone, &state.x, &k.spacing_m, layer.as_deref().or(point), 0.0);
+            }
+        }
+    }
+
+    /// With a cohesive zone, at the end of a step of `dt` (s): the bonds commit their opening
+    /// history at the new positions (and break where it reached δc), the surface impulse of the
+    /// step is added up, and the activation ramp reads the measure over the step.
+    fn bonds_after_step(&mut self, dt: f64) {
         if let (Some(bonds), Some(zone), Some(k)) =
             (self.bonds.as_mut(), self.plan.contact.and_then(|c| c.cohesive_zone), self.ws.contact.as_ref())
         {
@@ -479,19 +498,15 @@ impl Simulation {
             let layer = layer_measure(&zone, bonds, &state.x, &self.particles.body, mass, measure);
             bonds.activate(&zone, &state.x, &k.spacing_m, layer.as_deref().or(measure), dt);
         }
-        self.book(dt);
-        Ok(dt)
     }
 
     /// One step of the kick–drift–kick leapfrog (returns Δt; see the module header).
     fn leapfrog_step(&mut self) -> Result<f64, SimulationError> {
-        if self.bonds.is_some() {
-            return Err(SimulationError::Unsupported { integrator: "leapfrog", what: "a cohesive zone" });
-        }
         if !self.rates_fresh {
             if self.needs_rebuild() {
                 self.rebuild_neighbours();
             }
+            self.bonds_before_evaluation();
             self.evaluate_current();
             self.rates_fresh = true;
         }
@@ -507,29 +522,33 @@ impl Simulation {
         if self.needs_rebuild() {
             self.rebuild_neighbours();
         }
+        self.bonds_before_evaluation();
         self.evaluate_current();
         self.advance(0.5 * dt, Positions::Keep);
         self.book(0.5 * dt);
+        self.bonds_after_step(dt);
         Ok(dt)
     }
 
-    /// Evaluate the rates at the current state into the simulation's own `rates`.
+    /// Evaluate the rates at the current state into the simulation's own `rates`, with the
+    /// bonds' forces at the current openings (the law's traction; no secant stage).
     fn evaluate_current(&mut self) {
         let mut rates = std::mem::take(&mut self.rates);
-        self.evaluate_into(&mut rates);
+        self.evaluate_into(&mut rates, true);
         self.rates = rates;
     }
 
-    /// Evaluate the rates at the current state into `rates`, bonds left out.
-    fn evaluate_into(&mut self, rates: &mut Rates) {
+    /// Evaluate the rates at the current state into `rates`, with the bonds' forces or without.
+    fn evaluate_into(&mut self, rates: &mut Rates, with_bonds: bool) {
         let state = std::mem::take(&mut self.particles.state);
+        let bonds = if with_bonds { self.bonds.as_mut() } else { None };
         passes::evaluate(
             &self.plan,
             &self.kernel,
             &mut self.particles,
             &state,
             &self.neighbours,
-            None,
+            bonds,
             None,
             &mut self.ws,
             rates,

@@ -1,12 +1,15 @@
 //! The two time integrators (`integrate`): the leapfrog is second order in time like the midpoint
 //! rule, keeps the invariants on Case A, gives the same results at any thread count, is not
-//! disturbed by a diagnostic evaluation, and is refused with a cohesive zone.
+//! disturbed by a diagnostic evaluation, and judges a bonded impact as the midpoint rule does.
 
 use super::common;
 use coldspray::scene::geometry;
+use coldspray::scene::{Study, materials};
+use coldspray::sph::Simulation;
 use coldspray::sph::plan::{BodyPlan, Geometry, Integrator};
 use coldspray::sph::tensor::Vec2;
-use coldspray::sph::{Simulation, SimulationError};
+use coldspray::study::impact;
+
 use coldspray::study::observables;
 
 const CASE_A: &str = "studies/cu-steel-700.toml";
@@ -124,25 +127,36 @@ fn a_diagnostic_evaluation_does_not_disturb_the_leapfrog() {
     assert_eq!(a.ledger, b.ledger);
 }
 
-/// The bonds' secant work is written for the midpoint rule: a scene asking for the leapfrog with
-/// a cohesive zone is refused naming the field, and a plan built in code stops with a message.
+/// With a cohesive zone the leapfrog's bonds carry the law's traction at each evaluation (no
+/// secant stage), form before it and commit after the last kick. The calibrated sphere at 14
+/// cells and 480 m/s (RZ, impulse-gated bonds), judged by both integrators, the leapfrog at
+/// C = 0.2 (below its stability limit on this scene: at 0.25 it breaks the internal-energy
+/// invariant at 20 cells), the midpoint rule at its default 0.3: both deposit, with bonds intact
+/// at the decision, and the separation budget agrees within 3 % (measured: adhesion energy 0.2 %,
+/// rebound energy 0.3 % apart; the leapfrog at C = 0.15 lies 1.9 % from the midpoint rule's
+/// rebound energy, so 3 % is the time-step error of either, not the bonds').
 #[test]
-fn leapfrog_with_a_cohesive_zone_is_refused() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_coldspray"))
-        .args(["run", common::root("studies/al-steel-window.toml").to_str().unwrap(), "--quiet"])
-        .args(["--set", "time.integrator=\"leapfrog\"", "--out"])
-        .arg(std::env::temp_dir().join(format!("coldspray-leapfrog-refused-{}", std::process::id())))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let msg = String::from_utf8_lossy(&out.stderr);
-    assert!(msg.contains("time.integrator") && msg.contains("cohesive zone"), "{msg}");
-
-    let mut plan = common::plan("studies/al-steel-window.toml", &["resolution.particles_per_diameter=6"]);
-    plan.time.integrator = Integrator::Leapfrog;
-    let mut sim = Simulation::new(plan);
-    match sim.step() {
-        Err(e @ SimulationError::Unsupported { .. }) => assert!(e.to_string().contains("cohesive zone"), "{e}"),
-        other => panic!("expected a refusal, got {other:?}"),
+fn leapfrog_with_a_cohesive_zone_judges_as_the_midpoint_rule() {
+    let scene = common::root("studies/al-steel-window-balsara-rz-calibrated.toml");
+    let judge = |integrator: &str, courant: &str| {
+        let overrides = [
+            "resolution.particles_per_diameter=14".to_string(),
+            format!("time.integrator=\"{integrator}\""),
+            format!("time.courant={courant}"),
+        ];
+        let study = Study::load(&scene, &overrides, &materials::default_data_dir()).unwrap();
+        impact::run(study.plan_at_speed(480.0).unwrap(), &study.criteria)
+            .unwrap_or_else(|e| panic!("{integrator} at C = {courant}: {e}"))
+    };
+    let (mid, leap) = (judge("midpoint", "0.3"), judge("leapfrog", "0.2"));
+    assert_eq!(leap.outcome.name(), mid.outcome.name());
+    assert_eq!(mid.outcome.name(), "deposited");
+    let (bm, bl) = (mid.separation.expect("a budget"), leap.separation.expect("a budget"));
+    assert!(bl.intact_bonds > 0, "the leapfrog's deposit is held by bonds");
+    for (name, a, b) in [
+        ("adhesion energy", bl.adhesion_energy_j_per_m, bm.adhesion_energy_j_per_m),
+        ("rebound energy", bl.rebound_energy_j_per_m, bm.rebound_energy_j_per_m),
+    ] {
+        assert!((a - b).abs() <= 0.03 * b, "{name}: leapfrog {a:e} against midpoint {b:e}");
     }
 }
