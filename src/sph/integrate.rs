@@ -88,8 +88,12 @@ use super::terms::smoothed_pressure;
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// Skin of the Verlet neighbour lists, as a multiple of h.
-const SKIN_OVER_H: f64 = 0.2;
+/// Skin of the Verlet neighbour lists, as a multiple of h. A pair beyond the support 2h adds
+/// exactly zero to every sum, and rows are sorted by j, so the skin moves only the cost, never a
+/// bit of the results. 0.15 (0.2 before session 29) keeps the (2, 2) lattice shell, at
+/// 2.83 Δp = 2.18 h for h/Δp = 1.3, out of the lists: 20 pairs a row instead of 24 (−15 % pair
+/// visits on Case A) for 11 % more rebuilds.
+const SKIN_OVER_H: f64 = 0.15;
 /// Density ratio ρ/ρ0 outside [1/DENSITY_LIMIT, DENSITY_LIMIT] is reported as divergence.
 const DENSITY_LIMIT: f64 = 5.0;
 /// A particle faster than this multiple of the fastest reference wave speed has diverged.

@@ -12,8 +12,13 @@
 //! handed to a shared wrapper is not reliably inlined into it, and then runs without the
 //! features (measured: three of the four momentum instantiations did so).
 
-/// Pairs per block.
-pub const BLOCK: usize = 8;
+/// Pairs per block. Four: a row of the h/Δp = 1.3 lattice holds 20 pairs within the list's
+/// radius (see `integrate::SKIN_OVER_H`), five full blocks, where blocks of eight computed 24
+/// lanes of which 4 are not summed; AMD's Zen 4, this project's machine, splits 512-bit
+/// operations in two, so four lanes cost no more per lane than eight (measured side by side:
+/// eight alternated rounds, 1.10× the particle-steps/s of blocks of eight with the skin of
+/// 0.2 h; the skin alone 1.02–1.05×). Any block size gives the same results, bit for bit.
+pub const BLOCK: usize = 4;
 
 /// Instruction set of the blocked loops.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
