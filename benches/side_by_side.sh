@@ -41,7 +41,7 @@ fi
 OLD=$BASE_DIR/target/release/coldspray
 
 # One bench run: binary, scene, extra --set (may be empty), instruction set of the vector lanes
-# (may be empty: the widest the processor has; see src/sph/lanes.rs); prints particle-steps/s.
+# (may be empty: the default, AVX2 where the processor has it; see src/sph/lanes.rs); prints particle-steps/s.
 bench() {
   local bin=$1 scene=$2 extra=$3 isa=${4:-} dir
   dir=$(mktemp -d)

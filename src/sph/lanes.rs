@@ -6,8 +6,9 @@
 //! pair order. The lanes do exactly the scalar operations (Rust never contracts a multiply and
 //! an add into a fused one), so the results are those of a plain pair loop bit for bit, on any
 //! processor and with any instruction set; only the speed differs. The loop bodies are compiled
-//! three times (baseline x86-64, AVX2, AVX-512) and the widest one the processor reports is
-//! chosen at run time ([`Isa::detect`]); other architectures use the baseline. Each loop module
+//! three times (baseline x86-64, AVX2, AVX-512) and AVX2 is chosen at run time where the
+//! processor has it ([`Isa::detect`], which says why not AVX-512); other architectures use the
+//! baseline. Each loop module
 //! writes its own two `#[target_feature]` wrappers around one `#[inline(always)]` body: a closure
 //! handed to a shared wrapper is not reliably inlined into it, and then runs without the
 //! features (measured: three of the four momentum instantiations did so).
@@ -31,18 +32,27 @@ pub enum Isa {
 }
 
 impl Isa {
-    /// The widest instruction set this processor has (detected once), or the one named by the
-    /// environment variable `COLDSPRAY_ISA` (`baseline`, `avx2` or `avx512`), for benchmarks; a
-    /// name the processor cannot run falls back to detection.
+    /// AVX2 where the processor has it, else the baseline (detected once), or the set named by
+    /// the environment variable `COLDSPRAY_ISA` (`baseline`, `avx2` or `avx512`), for
+    /// benchmarks; a name the processor cannot run falls back to the default. A block is four
+    /// f64 lanes, one 256-bit register, so AVX-512 has nothing wider to offer it, and its code
+    /// ran slower: five alternated rounds of Case A at 20 cells on this AMD EPYC (Zen 4), 1 thread,
+    /// 1.074e6 mean particle-steps/s with AVX2 against 9.66e5 with AVX-512 (1.11×; 1.02× with
+    /// blocks of eight). Results are the same bit for bit either way.
     pub fn detect() -> Self {
         static CHOSEN: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
         *CHOSEN.get_or_init(|| {
             let widest = Isa::widest();
+            let preferred = match widest {
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx512 => Isa::Avx2,
+                other => other,
+            };
             match std::env::var("COLDSPRAY_ISA").as_deref() {
                 Ok("baseline") => Isa::Baseline,
                 #[cfg(target_arch = "x86_64")]
-                Ok("avx2") if widest != Isa::Baseline => Isa::Avx2,
-                _ => widest,
+                Ok("avx512") if widest == Isa::Avx512 => Isa::Avx512,
+                _ => preferred,
             }
         })
     }
