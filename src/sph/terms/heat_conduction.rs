@@ -53,6 +53,15 @@ pub fn pair_conductivity(k_i: f64, k_j: f64) -> f64 {
 /// Singularity guard η² in units of h².
 const ETA_SQ: f64 = 0.01;
 
+/// The pair term V_j k_ij (T_i − T_j) r_ij·∇_i W_ij / (r_ij² + η²h²) (W K/m⁴ before the
+/// 1/(ρ_i c_p,i)), written per component so that a block of pairs vectorises; the plain loop
+/// and the lanes both use it, so their sums agree bit for bit.
+#[inline(always)]
+fn pair_term(vol_j: f64, k_ij: f64, dt_ij: f64, r_ij: Vec2, g: Vec2, eta2: f64) -> f64 {
+    let (rx, ry) = (r_ij.x, r_ij.y);
+    vol_j * k_ij * dt_ij * (rx * g.x + ry * g.y) / ((rx * rx + ry * ry) + eta2)
+}
+
 /// Add the conduction rate of every particle to `dtemp_dt` (K/s) over the same-body pair list,
 /// in vector lanes (`sph::lanes`): each particle's pairs are taken in blocks, the pair term is
 /// evaluated over the block in one loop the compiler vectorises (the division with it), and the
@@ -72,7 +81,7 @@ pub fn accumulate_same_body<W: PairWeight>(
     dtemp_dt: &mut [f64],
 ) {
     let isa = Isa::detect();
-    // What the unchecked reads of `SameBody::lanes` rely on.
+    // What the unchecked reads of `SameBody::sum` rely on.
     let n = x.len();
     assert!(kern.grad_w.len() == list.len(), "kernel values of another list");
     assert!(list.indices_below(n), "a neighbour index beyond the particles");
@@ -113,7 +122,7 @@ struct SameBody<'a, W> {
 
 impl<W: PairWeight> SameBody<'_, W> {
     /// Σ_j V_j k_ij (T_i − T_j) r_ij·∇W / (r² + η²h²) of particle i with pair conductivity
-    /// `k_ij` (W K/m⁴ before the 1/(ρ c_p)), in the order and with the operations of
+    /// `k_ij` (W K/m⁴ before the 1/(ρ c_p)), with [`pair_term`] in pair order as
     /// [`accumulate`]'s loop. Lanes past the particle's row compute pairs of the next rows (past
     /// the list's end they repeat its last pair), which are not summed.
     #[inline(always)]
@@ -143,8 +152,7 @@ impl<W: PairWeight> SameBody<'_, W> {
                     };
                     (*kern.grad_w.get_unchecked(k), x_j, *temperature.get_unchecked(j), vol_j)
                 };
-                let (rx, ry) = (x_i.x - x_j.x, x_i.y - x_j.y);
-                *term = vol_j * k_ij * (t_i - t_j) * (rx * g.x + ry * g.y) / ((rx * rx + ry * ry) + eta2);
+                *term = pair_term(vol_j, k_ij, t_i - t_j, x_i - x_j, g, eta2);
             }
             match failed {
                 None => term[..count].iter().for_each(|t| sum += t),
@@ -220,8 +228,7 @@ pub fn accumulate<W: PairWeight>(
             };
             // m_j · 1 / ρ_j is V_j to the bit; the ring weight keeps the order of operations.
             let vol_j = if W::UNIT { volume[j] } else { m[j] * weight.weight(i, j) / rho[j] };
-            sum += vol_j * k_ij * (temperature[i] - temperature[j]) * r_ij.dot(&kern.grad_w[k])
-                / (r_ij.norm_squared() + eta2);
+            sum += pair_term(vol_j, k_ij, temperature[i] - temperature[j], r_ij, kern.grad_w[k], eta2);
         }
         *d += sum / (rho[i] * cond.c_p[i]);
     });
