@@ -135,7 +135,7 @@ pub fn min_pair_distance_over_spacing(sim: &Simulation) -> f64 {
     for b in &p.bodies {
         for i in b.range.clone() {
             for k in list.range(i) {
-                let j = list.j[k] as usize;
+                let j = list.j()[k] as usize;
                 best = best.min((p.state.x[i] - p.state.x[j]).norm() / b.spacing_m);
             }
         }

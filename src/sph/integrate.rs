@@ -876,7 +876,7 @@ impl Simulation {
             .map(|i| {
                 let (mut stiffness, mut ring_stiffness) = (0.0, 0.0);
                 for n in cross.range(i) {
-                    let j = cross.j[n] as usize;
+                    let j = cross.j()[n] as usize;
                     let (d_ij, k_ij) = k.pair(i, j);
                     if (st.x[i] - st.x[j]).norm() < d_ij {
                         stiffness += k_ij;

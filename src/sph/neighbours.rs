@@ -10,18 +10,56 @@ use super::tensor::Vec2;
 use rayon::prelude::*;
 
 /// Compressed sparse rows of neighbour indices: the neighbours of i are
-/// `j[offsets[i]..offsets[i + 1]]`, in ascending order.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// `j()[offsets()[i]..offsets()[i + 1]]`, in ascending order.
+///
+/// The fields are private so that the list cannot change after it was made: `bound`, one past
+/// its largest index, is found once when the list is made, and the pair loops that read the
+/// fields of j without a bounds check rely on it every evaluation (scanning the indices there
+/// was a serial pass over all pairs, 4 % of a step at two threads).
+#[derive(Clone, Debug, PartialEq)]
 pub struct PairList {
-    pub offsets: Vec<usize>,
-    pub j: Vec<u32>,
+    offsets: Vec<usize>,
+    j: Vec<u32>,
+    bound: usize,
+}
+
+impl Default for PairList {
+    fn default() -> Self {
+        PairList::from_rows(vec![0], Vec::new())
+    }
 }
 
 impl PairList {
+    /// A list from its row offsets (`offsets[0] = 0`, non-decreasing, last = `j.len()`) and its
+    /// neighbour indices.
+    ///
+    /// # Panics
+    /// If the offsets do not describe `j` (a bug in the search that made them).
+    pub fn from_rows(offsets: Vec<usize>, j: Vec<u32>) -> Self {
+        assert!(
+            offsets.first() == Some(&0) && offsets.last() == Some(&j.len()) && offsets.windows(2).all(|w| w[0] <= w[1]),
+            "pair-list offsets that do not describe the pairs"
+        );
+        let bound = j.iter().copied().max().map_or(0, |j| j as usize + 1);
+        PairList { offsets, j, bound }
+    }
+
     /// Index range of the pairs of particle i.
     #[inline]
     pub fn range(&self, i: usize) -> std::ops::Range<usize> {
         self.offsets[i]..self.offsets[i + 1]
+    }
+
+    /// Row offsets: the pairs of particle i are `offsets()[i]..offsets()[i + 1]`.
+    #[inline]
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// Neighbour index of every pair.
+    #[inline]
+    pub fn j(&self) -> &[u32] {
+        &self.j
     }
 
     /// Number of particles the list has rows for.
@@ -30,9 +68,10 @@ impl PairList {
     }
 
     /// Whether every neighbour index is below `n` (what the loops that read the fields of j
-    /// without a bounds check rely on; a maximum, which vectorises, not a search that stops).
+    /// without a bounds check rely on; O(1): the bound was found when the list was made).
+    #[inline]
     pub fn indices_below(&self, n: usize) -> bool {
-        self.j.iter().copied().max().is_none_or(|j| (j as usize) < n)
+        self.bound <= n
     }
 
     /// Number of (directed) pairs.
@@ -69,8 +108,7 @@ impl Neighbours {
     pub fn build(x: &[Vec2], body: &[u32], radius: f64) -> Self {
         let n = x.len();
         if n == 0 {
-            let empty = PairList { offsets: vec![0], j: Vec::new() };
-            return Neighbours { same: empty.clone(), cross: empty, mirror: None, radius };
+            return Neighbours { same: PairList::default(), cross: PairList::default(), mirror: None, radius };
         }
         let (mut lo, mut hi) = (x[0], x[0]);
         for p in x {
@@ -133,21 +171,13 @@ impl Neighbours {
                 (same_n, same_j, cross_n, cross_j)
             })
             .collect();
-        let mut same = PairList { offsets: Vec::with_capacity(n + 1), j: Vec::new() };
-        let mut cross = PairList { offsets: Vec::with_capacity(n + 1), j: Vec::new() };
-        same.offsets.push(0);
-        cross.offsets.push(0);
+        let mut same = Rows::with_capacity(n);
+        let mut cross = Rows::with_capacity(n);
         for (sn, sj, cn, cj) in chunks {
-            for c in sn {
-                same.offsets.push(same.offsets.last().unwrap() + c);
-            }
-            for c in cn {
-                cross.offsets.push(cross.offsets.last().unwrap() + c);
-            }
-            same.j.extend_from_slice(&sj);
-            cross.j.extend_from_slice(&cj);
+            same.append(&sn, &sj);
+            cross.append(&cn, &cj);
         }
-        Neighbours { same, cross, mirror: None, radius }
+        Neighbours { same: same.finish(), cross: cross.finish(), mirror: None, radius }
     }
 
     /// [`Neighbours::build`] for an axisymmetric plan: the same lists, plus the mirrored pairs.
@@ -162,38 +192,67 @@ impl Neighbours {
         let mut ba = body.to_vec();
         ba.extend(source.iter().map(|&i| body[i]));
         let all = Neighbours::build(&xa, &ba, radius);
-        let mut same = PairList { offsets: vec![0], j: Vec::new() };
-        let mut cross = PairList { offsets: vec![0], j: Vec::new() };
-        let mut mirror = PairList { offsets: vec![0], j: Vec::new() };
+        let (mut same, mut cross, mut mirror) =
+            (Rows::with_capacity(n), Rows::with_capacity(n), Rows::with_capacity(n));
         for i in 0..n {
             // Lists are ascending in j, so images (j ≥ n) follow the real neighbours.
             for &j in &all.same.j[all.same.range(i)] {
                 if (j as usize) < n { same.j.push(j) } else { mirror.j.push(source[j as usize - n] as u32) }
             }
             cross.j.extend(all.cross.j[all.cross.range(i)].iter().filter(|&&j| (j as usize) < n));
-            same.offsets.push(same.j.len());
-            cross.offsets.push(cross.j.len());
+            same.end_row();
+            cross.end_row();
             // A particle's own image has its own index in the search, so it is among them.
-            mirror.offsets.push(mirror.j.len());
+            mirror.end_row();
         }
-        Neighbours { same, cross, mirror: Some(mirror), radius }
+        Neighbours { same: same.finish(), cross: cross.finish(), mirror: Some(mirror.finish()), radius }
     }
 
     /// Reference O(N²) search, for tests.
     pub fn brute_force(x: &[Vec2], body: &[u32], radius: f64) -> Self {
         let r2 = radius * radius;
-        let mut same = PairList { offsets: vec![0], j: Vec::new() };
-        let mut cross = PairList { offsets: vec![0], j: Vec::new() };
+        let (mut same, mut cross) = (Rows::with_capacity(x.len()), Rows::with_capacity(x.len()));
         for i in 0..x.len() {
             for j in 0..x.len() {
                 if i != j && (x[i] - x[j]).norm_squared() <= r2 {
                     if body[i] == body[j] { same.j.push(j as u32) } else { cross.j.push(j as u32) }
                 }
             }
-            same.offsets.push(same.j.len());
-            cross.offsets.push(cross.j.len());
+            same.end_row();
+            cross.end_row();
         }
-        Neighbours { same, cross, mirror: None, radius }
+        Neighbours { same: same.finish(), cross: cross.finish(), mirror: None, radius }
+    }
+}
+
+/// A pair list while it is being filled, row by row.
+struct Rows {
+    offsets: Vec<usize>,
+    j: Vec<u32>,
+}
+
+impl Rows {
+    fn with_capacity(rows: usize) -> Self {
+        let mut offsets = Vec::with_capacity(rows + 1);
+        offsets.push(0);
+        Rows { offsets, j: Vec::new() }
+    }
+
+    /// Close the current row: the pairs pushed since the last call are its pairs.
+    fn end_row(&mut self) {
+        self.offsets.push(self.j.len());
+    }
+
+    /// Append whole rows: their pair counts and their pairs.
+    fn append(&mut self, counts: &[usize], j: &[u32]) {
+        for &c in counts {
+            self.offsets.push(self.offsets.last().unwrap() + c);
+        }
+        self.j.extend_from_slice(j);
+    }
+
+    fn finish(self) -> PairList {
+        PairList::from_rows(self.offsets, self.j)
     }
 }
 
@@ -223,7 +282,7 @@ impl PairKernel {
         kernel: &super::kernel::CubicSpline,
         image: impl Fn(Vec2) -> Vec2 + Sync,
     ) {
-        let n = list.offsets.len() - 1;
+        let n = list.particles();
         self.w.resize(list.len(), 0.0);
         self.grad_w.resize(list.len(), Vec2::zeros());
         let w_chunks = split_by_rows(&mut self.w, &list.offsets, n);

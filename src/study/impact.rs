@@ -150,7 +150,7 @@ impl Surface {
         let mut seen = Proximity { touching: false, interacting: false };
         for i in p.bodies[PARTICLE].range.clone() {
             for k in list.range(i) {
-                let j = list.j[k] as usize;
+                let j = list.j()[k] as usize;
                 let r = (p.state.x[i] - p.state.x[j]).norm();
                 seen.interacting |= crate::sph::contact::touching(r, spacing(i), spacing(j));
                 self.closest[i] = self.closest[i].min(r);

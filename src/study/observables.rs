@@ -51,7 +51,7 @@ pub fn attached(sim: &Simulation, body: usize) -> Vec<bool> {
     }
     for i in range.clone() {
         for k in list.range(i) {
-            let j = list.j[k] as usize;
+            let j = list.j()[k] as usize;
             if j > i && (p.state.x[i] - p.state.x[j]).norm_squared() <= support2 {
                 let (a, b) = (root(&mut parent, i - first), root(&mut parent, j - first));
                 if a != b {
@@ -208,7 +208,7 @@ fn in_contact(sim: &Simulation, i: usize) -> bool {
     use crate::sph::contact::{contact_distance, in_contact_range};
     let (p, list) = (&sim.particles, &sim.neighbours.cross);
     list.range(i).any(|k| {
-        let j = list.j[k] as usize;
+        let j = list.j()[k] as usize;
         in_contact_range((p.state.x[i] - p.state.x[j]).norm(), contact_distance(sim, i, j))
     })
 }

@@ -101,7 +101,8 @@ pub fn boundary(sim: &Simulation, body: usize, d: f64) -> Vec<Vec2> {
         .clone()
         .filter(|&i| keep[i])
         .filter(|&i| {
-            let n = list.range(i).filter(|&k| (p.state.x[i] - p.state.x[list.j[k] as usize]).norm() <= support).count();
+            let n =
+                list.range(i).filter(|&k| (p.state.x[i] - p.state.x[list.j()[k] as usize]).norm() <= support).count();
             (n as f64) < 0.8 * interior as f64
         })
         .map(|i| p.state.x[i] / d)

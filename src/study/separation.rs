@@ -181,7 +181,7 @@ impl Tracker {
         let list = &sim.neighbours.cross;
         let near = p.bodies[PARTICLE].range.clone().filter(|&i| keep[i]).any(|i| {
             list.range(i).any(|k| {
-                let j = list.j[k] as usize;
+                let j = list.j()[k] as usize;
                 in_contact_range((p.state.x[i] - p.state.x[j]).norm(), contact_distance(sim, i, j))
             })
         });

@@ -36,7 +36,7 @@ fn elastic_collision_conserves_momentum_and_energy_and_separates() {
     let h2 = 2.0 * sim.kernel.h;
     let cross_close = (0..sim.particles.len()).any(|i| {
         sim.neighbours.cross.range(i).any(|k| {
-            let j = sim.neighbours.cross.j[k] as usize;
+            let j = sim.neighbours.cross.j()[k] as usize;
             (sim.particles.state.x[i] - sim.particles.state.x[j]).norm() < h2
         })
     });

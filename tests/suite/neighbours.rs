@@ -40,6 +40,6 @@ fn pairs_at_exactly_the_support_radius_are_included() {
     let i = 5 * 12 + 5;
     assert_eq!(fast.same.range(i).len(), 12);
     let at_radius =
-        fast.same.range(i).filter(|&k| ((x[i] - x[fast.same.j[k] as usize]).norm() - 1.0).abs() == 0.0).count();
+        fast.same.range(i).filter(|&k| ((x[i] - x[fast.same.j()[k] as usize]).norm() - 1.0).abs() == 0.0).count();
     assert_eq!(at_radius, 4);
 }

@@ -280,7 +280,7 @@ impl Bonds {
         for i in 0..x.len() {
             let nearest = cross
                 .range(i)
-                .map(|k| cross.j[k] as usize)
+                .map(|k| cross.j()[k] as usize)
                 .map(|j| (j, (x[i] - x[j]).norm()))
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
             let Some((j, r)) = nearest else { continue };
@@ -291,7 +291,7 @@ impl Bonds {
                 Reach::Nearest => self.bond(i, j, r, x),
                 Reach::Kernel => {
                     for k in cross.range(i) {
-                        let j = cross.j[k] as usize;
+                        let j = cross.j()[k] as usize;
                         let r = (x[i] - x[j]).norm();
                         if r > 0.0 && r <= self.kernel_support_m {
                             self.bond(i, j, r, x);
@@ -535,7 +535,7 @@ impl Bonds {
         let floor = a.pressure_floor_pa.unwrap_or(0.0);
         for (i, impulse) in self.surface_impulse_pa_s.iter_mut().enumerate() {
             let at_interface = cross.range(i).any(|k| {
-                let j = cross.j[k] as usize;
+                let j = cross.j()[k] as usize;
                 super::in_contact_range((x[i] - x[j]).norm(), 0.5 * (spacing_m[i] + spacing_m[j]))
             });
             if at_interface {

@@ -198,7 +198,7 @@ pub fn accumulate<V: PairViscosity>(
         .for_each(|(i, (((((dv, de), heat), power), own_heat), traction))| {
             let (mut force, mut acc, mut av) = (Vec2::zeros(), Vec2::zeros(), 0.0);
             for n in list.range(i) {
-                let j = list.j[n] as usize;
+                let j = list.j()[n] as usize;
                 let r_ij = f.x[i] - f.x[j];
                 let r = r_ij.norm();
                 let (d_ij, k_ij) = k.pair(i, j);
@@ -232,7 +232,7 @@ pub fn stored_energy(list: &PairList, x: &[Vec2], k: &Constants, ring: Ring) -> 
     let mut sum = 0.0;
     for i in 0..list.particles() {
         for n in list.range(i) {
-            let j = list.j[n] as usize;
+            let j = list.j()[n] as usize;
             if j <= i {
                 continue;
             }

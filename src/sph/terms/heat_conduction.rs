@@ -142,7 +142,7 @@ impl<W: PairWeight> SameBody<'_, W> {
                 // of the list is below the particle count, the length of every field (both
                 // checked in `accumulate_same_body`).
                 let (g, x_j, t_j, vol_j) = unsafe {
-                    let j = *list.j.get_unchecked(k) as usize;
+                    let j = *list.j().get_unchecked(k) as usize;
                     let x_j = *x.get_unchecked(j);
                     // m_j · 1 / ρ_j is V_j to the bit; the ring weight keeps the order of operations.
                     let vol_j = if W::UNIT {
@@ -158,7 +158,7 @@ impl<W: PairWeight> SameBody<'_, W> {
                 None => term[..count].iter().for_each(|t| sum += t),
                 Some(f) => {
                     for (l, t) in term[..count].iter().enumerate() {
-                        if !f[list.j[start + l] as usize] {
+                        if !f[list.j()[start + l] as usize] {
                             sum += t;
                         }
                     }
@@ -212,7 +212,7 @@ pub fn accumulate<W: PairWeight>(
         }
         let mut sum = 0.0;
         for k in list.range(i) {
-            let j = list.j[k] as usize;
+            let j = list.j()[k] as usize;
             if failed.is_some_and(|f| f[j]) {
                 continue;
             }

@@ -194,7 +194,7 @@ impl<W: PairWeight, V: PairViscosity, T: TensileCorrection> Row<'_, W, V, T> {
         }
         if let Some((ml, mk)) = mirror {
             for k in ml.range(i) {
-                let j = ml.j[k] as usize;
+                let j = ml.j()[k] as usize;
                 let (x_j, v_j, cs_j) = (mirror_vec(f.x[j]), mirror_vec(f.v[j]), mirror_mat(f.corrected_stress[j]));
                 let (r_j, w_j) = tensile.side(j);
                 let other = (x_j, v_j, f.c[j], f.rho[j], cs_j, (mirror_sym(r_j), w_j));
@@ -280,7 +280,7 @@ fn lanes<W: PairWeight, V: PairViscosity, T: TensileCorrection>(
         // the list is below the particle count, the length of every field (both checked in
         // `compute`).
         let (g, w, x_j, v_j, m_j, rho_j, c_j, cs_j, (r_j, w_j), switch_j) = unsafe {
-            let j = *list.j.get_unchecked(k) as usize;
+            let j = *list.j().get_unchecked(k) as usize;
             (
                 *kern.grad_w.get_unchecked(k),
                 *kern.w.get_unchecked(k),

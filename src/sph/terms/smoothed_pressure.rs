@@ -29,7 +29,7 @@ pub fn compute(list: &PairList, kern: &PairKernel, p: &[f64], m: &[f64], rho: &[
         let self_weight = m[i] / rho[i] * w0;
         let (mut num, mut den) = (self_weight * p[i], self_weight);
         for k in list.range(i) {
-            let j = list.j[k] as usize;
+            let j = list.j()[k] as usize;
             let weight = m[j] / rho[j] * kern.w[k];
             num += weight * p[j];
             den += weight;

@@ -47,7 +47,7 @@ pub fn compute<W: PairWeight>(
         let mut grad_v = Mat2::zeros();
         let mut b = Mat2::zeros();
         for k in list.range(i) {
-            let j = list.j[k] as usize;
+            let j = list.j()[k] as usize;
             let vol = volume[j] * weight.weight(i, j);
             let g = kern.grad_w[k];
             grad_v += ((v[j] - v[i]) * vol) * g.transpose();
@@ -55,7 +55,7 @@ pub fn compute<W: PairWeight>(
         }
         if let Some((ml, mk)) = mirror {
             for k in ml.range(i) {
-                let j = ml.j[k] as usize;
+                let j = ml.j()[k] as usize;
                 let vol = volume[j] * weight.mirrored(i, j);
                 let g = mk.grad_w[k];
                 grad_v += ((mirror_vec(v[j]) - v[i]) * vol) * g.transpose();
