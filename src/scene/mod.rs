@@ -215,11 +215,11 @@ pub fn resolve(scene: &Scene, path: &Path, data_dir: &Path) -> Result<Plan, Scen
             }
             _ => {}
         }
-        if a.average_radius_m.is_some() && a.measure.is_cumulative() {
+        if a.average_radius_m.is_some() && a.measure == plan::ActivationMeasure::PressureImpulse {
             return Err(invalid(
                 "contact.cohesive_zone.activation.average_radius_m",
                 format!(
-                    "only measure = \"plastic_strain\", \"temperature\" or \"pressure\" is averaged, not \"{measure}\""
+                    "only measure = \"plastic_strain\", \"temperature\", \"pressure\", \"surface_impulse\" or \"contact_impulse\" is averaged, not \"{measure}\" (a pair's impulse, not a field of the particles)"
                 ),
             ));
         }

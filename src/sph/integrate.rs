@@ -485,7 +485,7 @@ impl Simulation {
                 let point =
                     activation_measure(&zone, state, &self.particles.p, self.rates.interface_traction.as_deref());
                 let mass = self.ws.mu.as_deref().unwrap_or(&self.particles.m);
-                let layer = layer_measure(&zone, bonds, &state.x, &self.particles.body, mass, point);
+                let layer = layer_measure(&zone, bonds, &state.x, &self.particles.body, mass, &k.spacing_m, point);
                 bonds.activate(&zone, &state.x, &k.spacing_m, layer.as_deref().or(point), 0.0);
             }
         }
@@ -507,7 +507,7 @@ impl Simulation {
                 bonds.add_surface_impulse(&self.neighbours.cross, &state.x, &k.spacing_m, m, dt);
             }
             let mass = self.ws.mu.as_deref().unwrap_or(&self.particles.m);
-            let layer = layer_measure(&zone, bonds, &state.x, &self.particles.body, mass, measure);
+            let layer = layer_measure(&zone, bonds, &state.x, &self.particles.body, mass, &k.spacing_m, measure);
             bonds.activate(&zone, &state.x, &k.spacing_m, layer.as_deref().or(measure), dt);
         }
     }
@@ -1297,17 +1297,25 @@ fn kernel_average(
 
 /// The activation field averaged over the layer of radius `average_radius_m` at the particles of
 /// the bonds still gaining strength (`contact::layer_average`; `None` without a radius), `mass`
-/// the pair sums' (areal in RZ).
+/// the pair sums' (areal in RZ); for the two interface impulses, the points' impulses averaged
+/// along the interface over that radius, weighted by each point's lattice spacing `spacing_m`.
 fn layer_measure(
     zone: &CohesiveZone,
     bonds: &Bonds,
     x: &[Vec2],
     body: &[u32],
     mass: &[f64],
+    spacing_m: &[f64],
     point: Option<&[f64]>,
 ) -> Option<Vec<f64>> {
-    let radius_m = zone.activation?.average_radius_m?;
-    Some(layer_average::layer_average(x, body, mass, point?, radius_m, &bonds.pending()))
+    let a = zone.activation?;
+    let radius_m = a.average_radius_m?;
+    let at = bonds.pending();
+    if matches!(a.measure, ActivationMeasure::SurfaceImpulse | ActivationMeasure::ContactImpulse) {
+        let (impulse, seen) = (&bonds.surface_impulse_pa_s, &bonds.interface_seen);
+        return Some(layer_average::interface_average(x, body, spacing_m, impulse, seen, radius_m, &at));
+    }
+    Some(layer_average::layer_average(x, body, mass, point?, radius_m, &at))
 }
 
 /// The per-particle field a cohesive zone's activation criterion reads (`None` without one):

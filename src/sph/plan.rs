@@ -269,7 +269,9 @@ pub struct Activation {
     #[serde(skip_serializing_if = "PairReading::is_mean")]
     pub pair: PairReading,
     /// Radius L (m) of the layer over which each side's field is averaged before the bond reads it
-    /// (`contact::layer_average`): plastic strain, temperature and pressure only. `None`: the
+    /// (`contact::layer_average`): plastic strain, temperature and pressure over a disc, the
+    /// surface and contact impulses along the interface (over the points of the same side that
+    /// have been at the interface within L). Not the pair's pressure impulse. `None`: the
     /// particle's own value.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub average_radius_m: Option<f64>,

@@ -3,7 +3,7 @@
 
 use super::common;
 use coldspray::sph::contact::cohesive_zone::{Bonds, Fields, Secant};
-use coldspray::sph::contact::layer_average::layer_average;
+use coldspray::sph::contact::layer_average::{interface_average, layer_average};
 use coldspray::sph::neighbours::Neighbours;
 use coldspray::sph::plan::{Activation, ActivationMeasure, CohesiveZone, Contact, PairReading, Reach};
 use coldspray::sph::tensor::Vec2;
@@ -396,6 +396,60 @@ fn the_layer_average_of_a_linear_field_at_a_lattice_centre_is_its_value_there() 
     assert!((avg[centre] - 450.0).abs() < 1e-9, "the other body leaked in: {}", avg[centre]);
 }
 
+/// The mean along the interface (`contact::layer_average::interface_average`): on a lattice whose
+/// top row is the interface (seen) with an impulse linear along it and whose rows below carry
+/// none (never at the interface), the mean at the row's centre is the row's own value there to
+/// round-off, however many unseen particles lie in the disc (a disc mean, `layer_average`, is
+/// diluted by them to a fraction set by the spacing: asserted below 0.5). A row whose spacing
+/// weights differ: the mean of a two-valued impulse is weighted by length (one point of double
+/// length counts twice). An unseen particle asked for still reads itself among the seen ones.
+#[test]
+fn the_interface_average_counts_only_points_that_were_at_the_interface() {
+    let dp = 0.25e-6;
+    let (nx, ny) = (41, 9);
+    let x: Vec<Vec2> = (0..nx * ny).map(|k| Vec2::new((k % nx) as f64 * dp, -((k / nx) as f64) * dp)).collect();
+    let seen: Vec<bool> = (0..nx * ny).map(|k| k < nx).collect();
+    let impulse: Vec<f64> = (0..nx * ny).map(|k| if k < nx { 10.0 + 4e6 * x[k].x } else { 0.0 }).collect();
+    let (length, body) = (vec![dp; x.len()], vec![0u32; x.len()]);
+    let centre = 20;
+    let avg = interface_average(&x, &body, &length, &impulse, &seen, 1e-6, &[centre]);
+    assert!(
+        (avg[centre] - impulse[centre]).abs() < 1e-12 * impulse[centre],
+        "{} against {}",
+        avg[centre],
+        impulse[centre]
+    );
+    let disc = layer_average(&x, &body, &length, &impulse, 1e-6, &[centre]);
+    assert!(disc[centre] < 0.5 * impulse[centre], "a disc mean is diluted by the bulk: {}", disc[centre]);
+    // Two values along the row: 10 Pa·s left of the centre, 40 right of it, the centre's own
+    // point 25; with the right-hand points' length doubled the mean leans to 40 by the weights.
+    let step: Vec<f64> = (0..nx * ny)
+        .map(|k| {
+            if k >= nx {
+                0.0
+            } else if k < centre {
+                10.0
+            } else if k > centre {
+                40.0
+            } else {
+                25.0
+            }
+        })
+        .collect();
+    let even = interface_average(&x, &body, &length, &step, &seen, 1e-6, &[centre]);
+    assert!((even[centre] - 25.0).abs() < 1e-12, "symmetric weights: {}", even[centre]);
+    let long: Vec<f64> = (0..x.len()).map(|k| if k > centre && k < nx { 2.0 * dp } else { dp }).collect();
+    let leaning = interface_average(&x, &body, &long, &step, &seen, 1e-6, &[centre]);
+    // Weights w_k (bump, the centre's 1) on each side sum to S; the mean is (25 + 10 S + 80 S) / (1 + 3 S).
+    let s: f64 = (1..=3).map(|k| (1.0 - (k as f64 * dp / 1e-6).powi(2)).powi(2)).sum();
+    let expected = (25.0 + 10.0 * s + 80.0 * s) / (1.0 + 3.0 * s);
+    assert!((leaning[centre] - expected).abs() < 1e-12 * expected, "{} against {expected}", leaning[centre]);
+    // An unseen particle just below the centre, asked for: itself (0) among the row's points.
+    let below = nx + centre;
+    let own = interface_average(&x, &body, &length, &impulse, &seen, 1e-6, &[below]);
+    assert!(own[below] > 0.0 && own[below] < impulse[centre], "{}", own[below]);
+}
+
 /// The layer radius in a whole run (the plastic-strain-gated window study at 10 cells, 700 m/s, to
 /// 15 ns after contact): a layer smaller than the spacing holds only the particle itself, so every
 /// bond has exactly the strength of the run without a layer (the mean is summed as deviations from
@@ -419,10 +473,38 @@ fn a_layer_below_the_spacing_reads_the_point_value_and_a_wide_one_is_read() {
     assert!(wide.len() != point.len() || moved > 0, "a 6 µm layer changed no bond");
 }
 
-/// A layer radius is refused with the field named where it cannot apply (a cumulative measure)
-/// or lies out of the parameter table's range, and accepted on a temperature gate.
+/// A length along the interface in a whole run (the calibrated sphere's contact-impulse gate at
+/// 12 cells, 600 m/s, its threshold lowered to 8 Pa·s so that bonds gain strength this coarse, to
+/// 45 ns after contact): a length below the spacing holds only the point itself, so every bond
+/// has exactly the strength of the run without one; a 6 µm length is read, and changes them.
 #[test]
-fn a_layer_radius_on_an_impulse_or_out_of_range_is_refused() {
+fn an_interface_length_below_the_spacing_reads_the_point_impulse_and_a_long_one_is_read() {
+    let strengths = |radius: Option<&str>| {
+        let mut overrides = vec![
+            "resolution.particles_per_diameter=12",
+            "particle.velocity_m_per_s=600",
+            "time.end_time_s=70e-9",
+            "contact.cohesive_zone.activation.threshold=8",
+        ];
+        let set = radius.map(|r| format!("contact.cohesive_zone.activation.average_radius_m={r}"));
+        overrides.extend(set.as_deref());
+        let plan = common::plan("studies/al-steel-window-balsara-rz-calibrated.toml", &overrides);
+        let sim = common::run_steps(plan, u64::MAX);
+        sim.bonds.expect("bonds").bonds.iter().map(|b| b.strength).collect::<Vec<f64>>()
+    };
+    let point = strengths(None);
+    assert!(point.iter().any(|&s| s > 0.0), "nothing activated: the test would show nothing");
+    assert_eq!(strengths(Some("1e-9")), point, "a length holding only the point reads its own impulse");
+    let long = strengths(Some("6e-6"));
+    let moved = long.iter().zip(&point).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
+    assert!(long.len() != point.len() || moved > 0, "a 6 µm length changed no bond");
+}
+
+/// A layer radius is refused with the field named where it cannot apply (the pair's pressure
+/// impulse) or lies out of the parameter table's range, and accepted on a temperature gate and,
+/// as a length along the interface, on the contact impulse.
+#[test]
+fn a_layer_radius_on_the_pair_impulse_or_out_of_range_is_refused() {
     let load = |measure: &str, radius: &str| {
         coldspray::scene::Study::load(
             &common::root("studies/al-steel-window-gated.toml"),
@@ -445,6 +527,7 @@ fn a_layer_radius_on_an_impulse_or_out_of_range_is_refused() {
         assert!(err.contains("average_radius_m") && err.contains("[1e-9, 1e-3] m"), "{err}");
     }
     load("temperature", "2e-6").expect("a 2 µm layer on a temperature gate");
+    load("contact_impulse", "2e-6").expect("a 2 µm length along the interface on the contact impulse");
 }
 
 /// A dormant bond whose pair slides along the interface while touching (the jetting rim, where

@@ -169,6 +169,9 @@ pub struct Bonds {
     /// `contact_impulse`; kept under `pressure_impulse` too, for output; empty under the other
     /// measures).
     pub surface_impulse_pa_s: Vec<f64>,
+    /// Whether each particle has been at the interface (what the mean along the interface of the
+    /// impulse counts; kept beside `surface_impulse_pa_s`, empty where it is).
+    pub interface_seen: Vec<bool>,
     /// Scratch of one stage: bonds carrying traction per particle, and each bond's traction over
     /// σ0 and direction.
     carrying: Vec<u32>,
@@ -186,6 +189,10 @@ pub struct BondHistory {
     /// from checkpoints written before it existed).
     #[serde(default)]
     pub surface_impulse_pa_s: Vec<f64>,
+    /// Whether each particle has been at the interface (absent from checkpoints written before
+    /// it existed: then read as a positive impulse).
+    #[serde(default)]
+    pub interface_seen: Vec<bool>,
 }
 
 /// Fields the bond loop reads.
@@ -264,7 +271,8 @@ impl Bonds {
         // Both impulse measures keep the points' impulses: the pair impulse's runs show them too
         // (VTK output), so the two readings of one run can be set side by side.
         let points = activation.is_some_and(|a| a.measure.is_cumulative());
-        Bonds { activation, surface_impulse_pa_s: if points { vec![0.0; n] } else { Vec::new() }, ..Bonds::new(n) }
+        let (impulse, seen) = if points { (vec![0.0; n], vec![false; n]) } else { (Vec::new(), Vec::new()) };
+        Bonds { activation, surface_impulse_pa_s: impulse, interface_seen: seen, ..Bonds::new(n) }
     }
 
     /// Bond state for `zone`, with the kernel support 2h (m) its kernel reach bonds within.
@@ -310,6 +318,7 @@ impl Bonds {
             count: self.count.clone(),
             counts: self.counts,
             surface_impulse_pa_s: self.surface_impulse_pa_s.clone(),
+            interface_seen: self.interface_seen.clone(),
         }
     }
 
@@ -320,6 +329,11 @@ impl Bonds {
         self.count = history.count;
         self.counts = history.counts;
         if history.surface_impulse_pa_s.len() == self.surface_impulse_pa_s.len() {
+            self.interface_seen = if history.interface_seen.len() == history.surface_impulse_pa_s.len() {
+                history.interface_seen
+            } else {
+                history.surface_impulse_pa_s.iter().map(|&p| p > 0.0).collect()
+            };
             self.surface_impulse_pa_s = history.surface_impulse_pa_s;
         }
     }
@@ -488,7 +502,9 @@ impl Bonds {
         let (Some(a), Some(m)) = (self.activation, measure) else { return };
         let (cumulative, floor) = (a.measure.is_cumulative(), a.pressure_floor_pa.unwrap_or(0.0));
         let surface = matches!(a.measure, ActivationMeasure::SurfaceImpulse | ActivationMeasure::ContactImpulse);
-        let points = &self.surface_impulse_pa_s;
+        // Along the interface (a radius named): the mean of the points' impulses that the caller
+        // passes as `measure` (`layer_average::interface_average`), instead of the points'.
+        let points = if surface && a.average_radius_m.is_some() { m } else { &self.surface_impulse_pa_s };
         for b in self.bonds.iter_mut().filter(|b| !b.broken && b.strength < 1.0) {
             let (i, j) = (b.i as usize, b.j as usize);
             let d = x[i] - x[j];
@@ -533,13 +549,14 @@ impl Bonds {
     pub fn add_surface_impulse(&mut self, cross: &PairList, x: &[Vec2], spacing_m: &[f64], p: &[f64], dt_s: f64) {
         let Some(a) = self.activation.filter(|a| a.measure.is_cumulative()) else { return };
         let floor = a.pressure_floor_pa.unwrap_or(0.0);
-        for (i, impulse) in self.surface_impulse_pa_s.iter_mut().enumerate() {
+        for (i, (impulse, seen)) in self.surface_impulse_pa_s.iter_mut().zip(&mut self.interface_seen).enumerate() {
             let at_interface = cross.range(i).any(|k| {
                 let j = cross.j()[k] as usize;
                 super::in_contact_range((x[i] - x[j]).norm(), 0.5 * (spacing_m[i] + spacing_m[j]))
             });
             if at_interface {
                 *impulse += (p[i] - floor).max(0.0) * dt_s;
+                *seen = true;
             }
         }
     }

@@ -1,5 +1,5 @@
-//! The average of a bond-activation field over a layer of fixed physical size
-//! (`[contact.cohesive_zone.activation] average_radius_m`).
+//! The average of a bond-activation field over a layer of fixed physical size, or along the
+//! interface over a fixed length (`[contact.cohesive_zone.activation] average_radius_m`).
 //!
 //! ```text
 //! m̄_i = Σ_j w_ij μ_j m_j / Σ_j w_ij μ_j,   w_ij = (1 − |x_i − x_j|²/L²)²  for |x_i − x_j| < L
@@ -25,6 +25,20 @@
 //! weight (zero with zero slope at L) keeps the mean continuous as particles cross the disc's
 //! edge.
 //!
+//! Along the interface (the surface and contact impulses, session 30). Those two are fields of
+//! the interface's points, not of the bulk, so a disc mean over every particle would dilute them
+//! by the share of interface particles in the disc, a share that falls as Δp/L. Their mean runs
+//! over the particles of the same side that have been at the interface, weighted by each one's
+//! length of interface (its lattice spacing) instead of its mass:
+//! ```text
+//! Ī_i = Σ_{j at the interface} w_ij ℓ_j I_j / Σ_{j at the interface} w_ij ℓ_j
+//! ```
+//! Why: near v_cr a deposit is held by two or three bonds at the edge of the pressed zone, each
+//! reading the impulse of its own pair, whose peak sharpens with resolution, so the lower end
+//! moved by 7 % from 44 to 52 cells (studies/README.md, session 28). A mean over a fixed length
+//! of the interface lets no single ring pair decide: every bond within L of a point reads
+//! nearly the same value, and the bonded length is set by where the mean crosses the threshold.
+//!
 //! Summed as m_i + Σ_j w_ij μ_j (m_j − m_i) / Σ_j w_ij μ_j (the same mean), so that a layer
 //! holding only the particle returns its value exactly.
 //!
@@ -38,6 +52,38 @@ use crate::sph::tensor::Vec2;
 /// own body (`body`) within `radius_m` (m) of it, weighted by the smooth bump w and by `mass`
 /// (kg, or kg/m per radian in RZ). `x` positions (m). `at` may hold a particle more than once.
 pub fn layer_average(x: &[Vec2], body: &[u32], mass: &[f64], field: &[f64], radius_m: f64, at: &[usize]) -> Vec<f64> {
+    average_where(x, body, mass, field, radius_m, at, |_| true)
+}
+
+/// `field` with its value at each particle of `at` replaced by its mean along the interface:
+/// over the particles of its own body within `radius_m` (m) of it that have been at the interface
+/// (`seen`; the particle itself always counts), weighted by the smooth bump w and by each one's
+/// length of interface `length_m` (m, its lattice spacing: a length along the meridian in RZ, so
+/// the mean is over the interface curve, not over the ring areas it sweeps). What the two
+/// interface impulses read when the activation names a radius (see the module header).
+pub fn interface_average(
+    x: &[Vec2],
+    body: &[u32],
+    length_m: &[f64],
+    field: &[f64],
+    seen: &[bool],
+    radius_m: f64,
+    at: &[usize],
+) -> Vec<f64> {
+    average_where(x, body, length_m, field, radius_m, at, |j| seen[j])
+}
+
+/// The weighted bump mean of `field` at the particles of `at` over the particles j of their own
+/// body within `radius_m` for which `counts(j)` holds (the particle itself always counts).
+fn average_where(
+    x: &[Vec2],
+    body: &[u32],
+    weight: &[f64],
+    field: &[f64],
+    radius_m: f64,
+    at: &[usize],
+    counts: impl Fn(usize) -> bool,
+) -> Vec<f64> {
     let mut out = field.to_vec();
     if at.is_empty() {
         return out;
@@ -64,11 +110,11 @@ pub fn layer_average(x: &[Vec2], body: &[u32], mass: &[f64], field: &[f64], radi
             let hi = order.partition_point(|&(a, b, _)| (a, b) <= (cx + dx, cy + 1));
             for &(_, _, j) in &order[lo..hi] {
                 let d2 = (x[i] - x[j]).norm_squared();
-                if body[j] != body[i] || d2 >= r2 {
+                if body[j] != body[i] || d2 >= r2 || !(j == i || counts(j)) {
                     continue;
                 }
                 let u = 1.0 - d2 / r2;
-                let w = u * u * mass[j];
+                let w = u * u * weight[j];
                 num += w * (field[j] - field[i]);
                 den += w;
             }
