@@ -15,7 +15,8 @@ use rayon::prelude::*;
 /// The fields are private so that the list cannot change after it was made: `bound`, one past
 /// its largest index, is found once when the list is made, and the pair loops that read the
 /// fields of j without a bounds check rely on it every evaluation (scanning the indices there
-/// was a serial pass over all pairs, 4 % of a step at two threads).
+/// was a serial pass over all pairs, four times a stage: ~6 % of the busier thread at two threads,
+/// `reports/bench/README.md`, session 30).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PairList {
     offsets: Vec<usize>,
