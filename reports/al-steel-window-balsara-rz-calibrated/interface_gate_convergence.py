@@ -14,7 +14,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-rows = list(csv.DictReader(open("interface_gate.csv")))
+# The ladder at the study's Courant number and h/Δp (the perturbed runs at 52 cells are left out).
+rows = [r for r in csv.DictReader(open("interface_gate.csv"))
+        if float(r["courant"]) == 0.3 and float(r["smoothing_length_over_spacing"]) == 1.3]
 
 
 def bracket(rows, key, below_deposits):
