@@ -79,7 +79,7 @@ use super::body::{Particles, State};
 use super::contact::cohesive_zone::{Bonds, Secant};
 use super::contact::layer_average;
 use super::kernel::CubicSpline;
-use super::material::{Eos, Strength};
+use super::material::Eos;
 use super::neighbours::Neighbours;
 use super::passes::{self, Counters, Rates, Workspace};
 use super::plan::{ActivationMeasure, CohesiveZone, Integrator, Plan, SpallModel};
@@ -87,6 +87,8 @@ use super::tensor::{Sym2, Vec2};
 use super::terms::smoothed_pressure;
 use rayon::prelude::*;
 use serde::Serialize;
+
+mod update;
 
 /// Skin of the Verlet neighbour lists, as a multiple of h. A pair beyond the support 2h adds
 /// exactly zero to every sum, and rows are sorted by j, so the skin moves only the cost, never a
@@ -437,23 +439,12 @@ impl Simulation {
         if self.needs_rebuild() {
             self.rebuild_neighbours();
         }
-        self.saved.copy_from(&self.particles.state);
         self.bonds_before_evaluation();
-        passes::evaluate(
-            &self.plan,
-            &self.kernel,
-            &mut self.particles,
-            &self.saved,
-            &self.neighbours,
-            self.bonds.as_mut(),
-            None,
-            &mut self.ws,
-            &mut self.rates,
-            &mut self.counters,
-        );
+        self.evaluate_current();
         let dt = self.time_step()?.min(self.next_event() - self.time_s);
 
-        self.advance(0.5 * dt, Positions::Move);
+        // The half stage saves the state it starts from as it goes.
+        self.advance(0.5 * dt, Positions::Move, Start::Current);
         let half = std::mem::take(&mut self.particles.state);
         passes::evaluate(
             &self.plan,
@@ -468,7 +459,7 @@ impl Simulation {
             &mut self.counters,
         );
         self.particles.state = half;
-        self.advance(dt, Positions::Move);
+        self.advance(dt, Positions::Move, Start::Saved);
         self.bonds_after_step(dt);
         self.book(dt);
         Ok(dt)
@@ -522,9 +513,8 @@ impl Simulation {
             self.evaluate_current();
             self.rates_fresh = true;
         }
-        self.saved.copy_from(&self.particles.state);
         let dt = self.time_step()?.min(self.next_event() - self.time_s);
-        self.advance(0.5 * dt, Positions::Keep);
+        self.advance(0.5 * dt, Positions::Keep, Start::Current);
         self.book(0.5 * dt);
         self.drift(dt);
         // saved ← the extrapolated state, then swapped in: the state is evaluated there and
@@ -536,7 +526,7 @@ impl Simulation {
         }
         self.bonds_before_evaluation();
         self.evaluate_current();
-        self.advance(0.5 * dt, Positions::Keep);
+        self.advance(0.5 * dt, Positions::Keep, Start::Saved);
         self.book(0.5 * dt);
         self.bonds_after_step(dt);
         Ok(dt)
@@ -781,24 +771,22 @@ impl Simulation {
         Ok(())
     }
 
-    /// Δt from the CFL and acceleration bounds at the start-of-step rates (and, in RZ, the hoop
-    /// strain rate, the rings' radial mode and the contact of a ring with wider rings).
+    /// Δt from the CFL and acceleration bounds at the start-of-step state and rates (and, in RZ,
+    /// the hoop strain rate, the rings' radial mode and the contact of a ring with wider rings);
+    /// called while the current state is the start of the step.
     fn time_step(&self) -> Result<f64, SimulationError> {
         let h = self.kernel.h;
-        let st = &self.saved;
-        let (cfl_i, cfl) = (0..self.particles.len())
-            .into_par_iter()
-            .map(|i| (i, self.cfl_step(i)))
-            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-            .unwrap_or((0, f64::INFINITY));
-        let (acc_i, acc) = (0..self.particles.len())
+        let st = &self.particles.state;
+        // Both bounds in one parallel reduction (each the smallest value, the lowest index on a tie).
+        let ((cfl_i, cfl), (acc_i, acc)) = (0..self.particles.len())
             .into_par_iter()
             .map(|i| {
                 let a = self.rates.dv_dt[i].norm();
-                (i, if a > 0.0 { self.plan.time.acceleration_factor * (h / a).sqrt() } else { f64::INFINITY })
+                let acc = if a > 0.0 { self.plan.time.acceleration_factor * (h / a).sqrt() } else { f64::INFINITY };
+                ((i, self.cfl_step(i)), (i, acc))
             })
-            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-            .unwrap_or((0, f64::INFINITY));
+            .reduce_with(|a, b| (smallest(a.0, b.0), smallest(a.1, b.1)))
+            .unwrap_or(((0, f64::INFINITY), (0, f64::INFINITY)));
         let (mut dt, mut i, mut limit) = if cfl <= acc { (cfl, cfl_i, "CFL") } else { (acc, acc_i, "acceleration") };
         if self.plan.geometry == super::plan::Geometry::Axisymmetric {
             // The hoop strain rate bounds the step too, |v_r/r| Δt ≤ C, and so does the ring's own
@@ -858,7 +846,7 @@ impl Simulation {
     /// The CFL step of particle i at the start-of-step state, C h / (c_i + |v_i|) (s).
     #[inline]
     fn cfl_step(&self, i: usize) -> f64 {
-        self.plan.time.courant * self.kernel.h / (self.particles.c[i] + self.saved.v[i].norm())
+        self.plan.time.courant * self.kernel.h / (self.particles.c[i] + self.particles.state.v[i].norm())
     }
 
     /// Axisymmetric plans: the CFL step of each particle touching rings of another body, scaled
@@ -870,7 +858,7 @@ impl Simulation {
     /// C h / (c_i + |v_i|) · (Σ k_ij / Σ k_ij (r_i + r_j)/(2 r_i))^½ over the touching pairs, and
     /// it binds only where the ring ratio stiffens the contact (never in plane strain).
     fn ring_contact_bound(&self, k: &super::contact::Constants) -> (usize, f64) {
-        let (st, cross) = (&self.saved, &self.neighbours.cross);
+        let (st, cross) = (&self.particles.state, &self.neighbours.cross);
         (0..self.particles.len())
             .into_par_iter()
             .map(|i| {
@@ -898,33 +886,35 @@ impl Simulation {
         self.particles.bodies[self.particles.body[i] as usize].name.clone()
     }
 
-    /// state = saved + dt · rates, then plastic return (plastic work of this update is kept per
-    /// particle; `book` books it). Positions move with the velocity the state holds on entry (a
-    /// stage of the midpoint rule) or stay at the saved ones (a leapfrog kick).
-    fn advance(&mut self, dt: f64, positions: Positions) {
+    /// state = base + dt · rates, then plastic return and plastic heating, in one parallel pass
+    /// (`update`; the plastic work of this update is kept per particle, `book` books it).
+    /// Positions move with the velocity the state holds on entry (a stage of the midpoint rule)
+    /// or stay at the base's (a leapfrog kick). The base is the saved state, or, for the first
+    /// stage of a step, the current state, which the pass copies into the saved one. Each
+    /// return starts where the particle's last return went, at its plastic rate times this Δt
+    /// (the midpoint rule's half stage for its full one, the last step's full stage for the next
+    /// half): 3.6 evaluations of the flow stress a plastic return instead of 7.5 from the
+    /// default guess (Case A at 20 cells, 50 steps from 20 ns after contact).
+    fn advance(&mut self, dt: f64, positions: Positions, start: Start) {
         self.count_plastic_passes();
-        let Particles { state, fixed, .. } = &mut self.particles;
-        let saved = &self.saved;
-        let rates = &self.rates;
-        let moving = positions == Positions::Move;
-        state.x.par_iter_mut().zip(&mut state.v).enumerate().for_each(|(i, (x, v))| {
-            if fixed[i] {
-                *x = saved.x[i];
-                *v = Vec2::zeros();
-            } else {
-                *x = if moving { saved.x[i] + v.scale(dt) } else { saved.x[i] };
-                *v = saved.v[i] + rates.dv_dt[i] * dt;
-            }
-        });
-        let (state, saved, rates) = (&mut self.particles.state, &self.saved, &self.rates);
-        state.rho.par_iter_mut().enumerate().for_each(|(i, r)| *r = saved.rho[i] + dt * rates.drho_dt[i]);
-        state.e.par_iter_mut().enumerate().for_each(|(i, e)| *e = saved.e[i] + dt * rates.de_dt[i]);
-        self.update_temperature(dt);
-        let rho = std::mem::take(&mut self.particles.state.rho);
-        self.update_strength(dt, &rho);
-        self.particles.state.rho = rho;
-        self.plastic_heating();
-        if moving {
+        let Particles { bodies, state, m, fixed, p, .. } = &mut self.particles;
+        let inputs = update::Inputs {
+            bodies,
+            fixed,
+            m,
+            p,
+            rates: &self.rates,
+            thermal: self.thermal.as_ref(),
+            heating: self.plan.thermal,
+            dt,
+            moving: positions == Positions::Move,
+        };
+        let base = match start {
+            Start::Saved => update::Base::Saved(&self.saved),
+            Start::Current => update::Base::CopyInto(&mut self.saved),
+        };
+        update::stage(&inputs, state, base, &mut self.plastic_work);
+        if positions == Positions::Move {
             self.axis_guard();
         }
     }
@@ -935,106 +925,6 @@ impl Simulation {
             self.counters.count("plastic_return");
             if self.plan.thermal.is_some() {
                 self.counters.count("plastic_heating");
-            }
-        }
-    }
-
-    /// T = T_saved + Δt (conduction + viscous heating / c_p + thermoelastic term), with the rates
-    /// of the last evaluation (plastic heating is added by [`Simulation::plastic_heating`]).
-    fn update_temperature(&mut self, dt: f64) {
-        let Particles { state, p, .. } = &mut self.particles;
-        let (saved, rates) = (&self.saved, &self.rates);
-        if let (Some(t), Some(t0), Some(k)) =
-            (state.temperature.as_mut(), saved.temperature.as_ref(), self.thermal.as_ref())
-        {
-            let heat = &rates.av_heating;
-            let conducted = rates.dtemp_dt.as_deref();
-            let failed = state.failed.as_deref();
-            t.par_iter_mut().enumerate().for_each(|(i, t)| {
-                // Thermoelastic coupling of the heat above T_ref: the Grüneisen pressure of that
-                // heat does work on expansion (and e loses it through σ:L), so T follows. A failed
-                // particle held at p = 0 has no Grüneisen pressure to do that work.
-                let thermoelastic = if held_without_pressure(failed, p, i) {
-                    0.0
-                } else {
-                    -k.gamma_rho0[i] / saved.rho[i] * (t0[i] - k.t_ref[i]) * rates.volume_rate[i]
-                };
-                let cond = conducted.map_or(0.0, |d| d[i]);
-                *t = t0[i] + dt * (cond + heat[i] / k.c_p[i] + thermoelastic);
-            });
-            // The heat ledgers per particle follow T's update: the viscous share here, the plastic
-            // share from the start of the step, added to by `plastic_heating`.
-            if let (Some(vh), Some(vh0)) = (state.viscous_heat.as_mut(), saved.viscous_heat.as_ref()) {
-                vh.par_iter_mut().enumerate().for_each(|(i, q)| *q = vh0[i] + dt * heat[i]);
-            }
-            if let (Some(ph), Some(ph0)) = (state.plastic_heat.as_mut(), saved.plastic_heat.as_ref()) {
-                ph.clone_from(ph0);
-            }
-        }
-    }
-
-    /// s = saved s + Δt ṡ, with the plastic return over Δt at the state's temperature where the
-    /// body is Johnson–Cook (ε_p and the plastic work per particle, m σ_Y Δε_p / ρ with the
-    /// density `rho`, written too).
-    fn update_strength(&mut self, dt: f64, rho: &[f64]) {
-        let Particles { bodies, state, m, .. } = &mut self.particles;
-        let (saved, rates) = (&self.saved, &self.rates);
-        let n = m.len();
-        // Each return starts where the particle's last return went, at its plastic rate times
-        // this Δt (the midpoint rule's half stage for its full one, the last step's full stage
-        // for the next half): 3.6 evaluations of the flow stress a plastic return instead of 7.5
-        // from the default guess (Case A at 20 cells, 50 steps from 20 ns after contact).
-        let State { s: s_all, eps_p, temperature, failed, plastic_rate, .. } = state;
-        let mut plastic_rate = eps_p.as_ref().map(|_| plastic_rate.get_or_insert_with(|| vec![0.0; n]));
-        let work = &mut self.plastic_work;
-        for b in bodies.iter() {
-            let r = b.range.clone();
-            let s_out = &mut s_all[r.clone()];
-            let s0 = &saved.s[r.clone()];
-            let ds = &rates.ds_dt[r.clone()];
-            match &b.material.strength {
-                Strength::Elastic { .. } => {
-                    s_out.par_iter_mut().enumerate().for_each(|(k, s)| *s = s0[k] + ds[k] * dt);
-                }
-                Strength::JohnsonCook(jc) => {
-                    let eps_out = &mut eps_p.as_mut().expect("plastic fields exist for plastic bodies")[r.clone()];
-                    let eps0 = &saved.eps_p.as_ref().expect("plastic fields exist for plastic bodies")[r.clone()];
-                    let rho = &rho[r.clone()];
-                    let mass = &m[r.clone()];
-                    let work = &mut work[r.clone()];
-                    let temp = temperature.as_deref().map(|t| &t[r.clone()]);
-                    let rate_out =
-                        &mut plastic_rate.as_deref_mut().expect("plastic fields exist for plastic bodies")[r.clone()];
-                    s_out
-                        .par_iter_mut()
-                        .zip(eps_out.par_iter_mut())
-                        .zip(work.par_iter_mut())
-                        .zip(rate_out.par_iter_mut())
-                        .enumerate()
-                        .for_each(|(k, (((s, eps), w), rate))| {
-                            // Without temperature tracking the material stays at its reference temperature.
-                            let t = temp.map_or(jc.reference_temperature_k, |t| t[k]);
-                            let guess = (*rate > 0.0).then(|| *rate * dt);
-                            let ret = jc.radial_return_from(s0[k] + ds[k] * dt, eps0[k], dt, t, guess);
-                            *s = ret.s;
-                            *eps = eps0[k] + ret.d_eps_p;
-                            *w = mass[k] * ret.yield_stress_pa * ret.d_eps_p / rho[k];
-                            *rate = ret.d_eps_p / dt;
-                        });
-                }
-            }
-            // A failed particle carries no deviatoric stress (and so does no plastic work).
-            if let Some(f) = failed.as_deref() {
-                for k in r.clone().filter(|&k| f[k]) {
-                    s_all[k] = Sym2::ZERO;
-                    work[k] = 0.0;
-                    if let (Some(eps), Some(eps0)) = (eps_p.as_mut(), saved.eps_p.as_ref()) {
-                        eps[k] = eps0[k];
-                    }
-                    if let Some(rate) = plastic_rate.as_deref_mut() {
-                        rate[k] = 0.0;
-                    }
-                }
             }
         }
     }
@@ -1092,23 +982,6 @@ impl Simulation {
             });
         }
         out
-    }
-
-    /// T += β W_p / (m c_p) for the plastic work of the last update (Taylor–Quinney fraction β).
-    fn plastic_heating(&mut self) {
-        let Particles { bodies, state, m, .. } = &mut self.particles;
-        if let (Some(th), Some(t)) = (self.plan.thermal, state.temperature.as_mut()) {
-            for b in bodies.iter().filter(|b| matches!(b.material.strength, Strength::JohnsonCook(_))) {
-                let r = b.range.clone();
-                let heat = th.taylor_quinney / b.material.thermal.specific_heat_j_per_kg_k;
-                let (work, mass) = (&self.plastic_work[r.clone()], &m[r.clone()]);
-                t[r.clone()].par_iter_mut().enumerate().for_each(|(k, t)| *t += heat * work[k] / mass[k]);
-                if let Some(ph) = state.plastic_heat.as_mut() {
-                    let share = th.taylor_quinney;
-                    ph[r].par_iter_mut().enumerate().for_each(|(k, q)| *q += share * work[k] / mass[k]);
-                }
-            }
-        }
     }
 
     /// Axisymmetric plans: no ring may reach the axis (its areal mass m/(2π r) would blow up): a
@@ -1234,11 +1107,25 @@ fn held_without_pressure(failed: Option<&[bool]>, p: &[f64], i: usize) -> bool {
     failed.is_some_and(|f| f[i]) && p[i] == 0.0
 }
 
+/// The smaller of two (particle, bound) pairs by the bound, the lower particle index on a tie
+/// (`f64::total_cmp`, so the result is that of a serial search at any thread count).
+fn smallest(a: (usize, f64), b: (usize, f64)) -> (usize, f64) {
+    if a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)).is_le() { a } else { b }
+}
+
 /// Whether an update moves the positions (midpoint stages) or keeps them (leapfrog kicks).
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Positions {
     Move,
     Keep,
+}
+
+/// Where a stage's update starts: the saved state, or the current one (the first stage of a
+/// step, which saves it as it goes).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Start {
+    Saved,
+    Current,
 }
 
 /// `start` ← the leapfrog's extrapolated state 2 `half` − `start` (x taken from `half`): every

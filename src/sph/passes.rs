@@ -505,20 +505,31 @@ pub fn evaluate(
                 dt,
             ),
         }
-        // One thermal state: conducted heat leaves or enters e as it leaves or enters T.
-        rates.de_dt.par_iter_mut().enumerate().for_each(|(i, de)| *de += cond.c_p[i] * dt[i]);
         counters.count("heat_conduction");
     }
 
     ws.mu = mu;
     let ws = &*ws;
-    rates.volume_rate.par_iter_mut().enumerate().for_each(|(i, r)| *r = ws.volume_rate(i));
     let fixed = &particles.fixed;
-    rates.dv_dt.par_iter_mut().enumerate().for_each(|(i, a)| {
-        if fixed[i] {
-            *a = Vec2::zeros();
-        }
-    });
+    // One thermal state: conducted heat leaves or enters e as it leaves or enters T.
+    let conducted = match (ws.conductivity.as_ref(), rates.dtemp_dt.as_deref(), state.temperature.as_ref()) {
+        (Some(cond), Some(dt), Some(_)) => Some((&cond.c_p[..], dt)),
+        _ => None,
+    };
+    // The stage's last per-particle lines in one parallel loop (one wake-up of the other threads
+    // instead of three; `integrate::update` says why that counts).
+    let Rates { de_dt, volume_rate, dv_dt, .. } = rates;
+    de_dt.par_iter_mut().zip(volume_rate.par_iter_mut()).zip(dv_dt.par_iter_mut()).enumerate().for_each(
+        |(i, ((de, r), a))| {
+            if let Some((c_p, dt)) = conducted {
+                *de += c_p[i] * dt[i];
+            }
+            *r = ws.volume_rate(i);
+            if fixed[i] {
+                *a = Vec2::zeros();
+            }
+        },
+    );
 }
 
 /// The momentum and energy pair loop of one body with its optional pair terms (one
