@@ -34,8 +34,10 @@ pub struct Energy {
 /// Energy budget of the current state.
 pub fn energy(sim: &Simulation) -> Energy {
     let p = &sim.particles;
-    let kinetic: f64 = p.m.iter().zip(&p.state.v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum();
-    let internal: f64 = p.m.iter().zip(&p.state.e).map(|(m, e)| m * e).sum();
+    let [kinetic, internal] = super::sums::blocked(p.len(), |i| {
+        let m = p.m[i];
+        [0.5 * m * p.state.v[i].norm_squared(), m * p.state.e[i]]
+    });
     let contact = sim.contact_stored_energy();
     let adhesion = sim.ledger.adhesion_work_j_per_m;
     Energy {

@@ -573,42 +573,48 @@ impl Simulation {
     /// Book `dt` (s) of the energy ledger with the rates of the last evaluation, and the plastic
     /// work of the last update.
     fn book(&mut self, dt: f64) {
-        let m = &self.particles.m;
-        let visc: f64 = m.iter().zip(&self.rates.av_heating).map(|(m, q)| m * q).sum();
-        self.ledger.viscous_dissipation_j_per_m += dt * visc;
-        if let (Some(power), Some(heat)) = (self.rates.interface_power.as_ref(), self.rates.interface_heating.as_ref())
-        {
-            self.ledger.interface_work_j_per_m += dt * power.iter().sum::<f64>();
-            self.ledger.contact_viscous_heat_j_per_m += dt * m.iter().zip(heat).map(|(m, q)| m * q).sum::<f64>();
-        }
-        self.ledger.adhesion_work_j_per_m -= dt * self.rates.bond_power;
-        if let Some(tp) = self.rates.tensile_power.as_ref() {
-            self.ledger.artificial_stress_energy_j_per_m += dt * m.iter().zip(tp).map(|(m, q)| m * q).sum::<f64>();
-        }
-        self.ledger.thermal_pressure_work_j_per_m += dt * self.thermal_pressure_power();
-        self.ledger.plastic_work_j_per_m += self.plastic_work.iter().sum::<f64>();
-    }
-
-    /// Power drawn from e by the Grüneisen pressure at the corrector stage, Σ m Γ0 ρ0 e tr ε̇ / ρ
-    /// (W/m; W in RZ, where tr ε̇ includes the hoop strain rate), with the stage's density and
-    /// energy. A failed particle held at p = 0 has no Grüneisen pressure and draws nothing (as
-    /// in the temperature's thermoelastic term); counting it let spalled debris, spread to 1/600 of
-    /// its density, book tens of KE0 here and so switch off the dissipation bound
-    /// that this work is subtracted from.
-    fn thermal_pressure_power(&self) -> f64 {
         let p = &self.particles;
-        let mut sum = 0.0;
-        for b in &p.bodies {
-            let super::material::Eos::MieGruneisen(mg) = &b.material.eos;
-            let g = mg.gamma0 * mg.rho0;
-            for i in b.range.clone() {
-                if held_without_pressure(p.state.failed.as_deref(), &p.p, i) {
-                    continue;
-                }
-                sum += p.m[i] * g * p.state.e[i] * self.rates.volume_rate[i] / p.state.rho[i];
-            }
+        let r = &self.rates;
+        let failed = p.state.failed.as_deref();
+        let gruneisen: Vec<f64> = p
+            .bodies
+            .iter()
+            .map(|b| {
+                let super::material::Eos::MieGruneisen(mg) = &b.material.eos;
+                mg.gamma0 * mg.rho0
+            })
+            .collect();
+        let interface = r.interface_power.as_deref().zip(r.interface_heating.as_deref());
+        let tensile = r.tensile_power.as_deref();
+        // Every per-particle power of the ledger in one blocked parallel sum (`sums`).
+        let [visc, power, heat, tension, thermal, plastic] = super::sums::blocked(p.len(), |i| {
+            let m = p.m[i];
+            let (power, heat) = interface.map_or((0.0, 0.0), |(pw, q)| (pw[i], m * q[i]));
+            // The power drawn from e by the Grüneisen pressure at the corrector stage,
+            // m Γ0 ρ0 e tr ε̇ / ρ (W/m; W in RZ, where tr ε̇ includes the hoop strain rate), with the
+            // stage's density and energy. A failed particle held at p = 0 has no Grüneisen
+            // pressure and draws nothing (as in the temperature's thermoelastic term); counting it
+            // let spalled debris, spread to 1/600 of its density, book tens of KE0 here and so
+            // switch off the dissipation bound that this work is subtracted from.
+            let thermal = if held_without_pressure(failed, &p.p, i) {
+                0.0
+            } else {
+                m * gruneisen[p.body[i] as usize] * p.state.e[i] * r.volume_rate[i] / p.state.rho[i]
+            };
+            [m * r.av_heating[i], power, heat, tensile.map_or(0.0, |t| m * t[i]), thermal, self.plastic_work[i]]
+        });
+        let ledger = &mut self.ledger;
+        ledger.viscous_dissipation_j_per_m += dt * visc;
+        if interface.is_some() {
+            ledger.interface_work_j_per_m += dt * power;
+            ledger.contact_viscous_heat_j_per_m += dt * heat;
         }
-        sum
+        ledger.adhesion_work_j_per_m -= dt * r.bond_power;
+        if tensile.is_some() {
+            ledger.artificial_stress_energy_j_per_m += dt * tension;
+        }
+        ledger.thermal_pressure_work_j_per_m += dt * thermal;
+        ledger.plastic_work_j_per_m += plastic;
     }
 
     /// Update the invariant extremes with the current state and stop when one is broken.
@@ -1032,16 +1038,20 @@ impl Simulation {
         let kernel_bound = super::terms::hoop::AXIS_GUARD * self.kernel.h;
         let Particles { state, m, body, bodies, .. } = &mut self.particles;
         let State { x, v, rho, e, temperature, .. } = state;
-        for i in 0..x.len() {
-            if v[i].x < 0.0 && x[i].x <= ring_bound(m[i], rho[i], kernel_bound) {
-                let heat = 0.5 * v[i].x * v[i].x;
-                v[i].x = 0.0;
-                e[i] += heat;
-                if let Some(t) = temperature.as_mut() {
-                    t[i] += heat / bodies[body[i] as usize].material.thermal.specific_heat_j_per_kg_k;
-                }
-                self.counters.axis_guard_hits += 1;
+        // Found in parallel (a serial scan over every ring each step left the other threads
+        // idle), stopped one by one: there are few or none.
+        let hits: Vec<usize> = (0..x.len())
+            .into_par_iter()
+            .filter(|&i| v[i].x < 0.0 && x[i].x <= ring_bound(m[i], rho[i], kernel_bound))
+            .collect();
+        for i in hits {
+            let heat = 0.5 * v[i].x * v[i].x;
+            v[i].x = 0.0;
+            e[i] += heat;
+            if let Some(t) = temperature.as_mut() {
+                t[i] += heat / bodies[body[i] as usize].material.thermal.specific_heat_j_per_kg_k;
             }
+            self.counters.axis_guard_hits += 1;
         }
     }
 

@@ -15,6 +15,7 @@ pub mod material;
 pub mod neighbours;
 pub mod passes;
 pub mod plan;
+pub mod sums;
 pub mod tensor;
 pub mod terms;
 

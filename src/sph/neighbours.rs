@@ -111,11 +111,9 @@ impl Neighbours {
         if n == 0 {
             return Neighbours { same: PairList::default(), cross: PairList::default(), mirror: None, radius };
         }
-        let (mut lo, mut hi) = (x[0], x[0]);
-        for p in x {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
+        // The bounding box and the cells in parallel (min, max and the cells are exact, so the
+        // lists are the same at any thread count).
+        let (lo, hi) = x.par_iter().map(|p| (*p, *p)).reduce(|| (x[0], x[0]), |a, b| (a.0.inf(&b.0), a.1.sup(&b.1)));
         let inv = 1.0 / radius;
         let nx = (((hi.x - lo.x) * inv).floor() as usize) + 1;
         let ny = (((hi.y - lo.y) * inv).floor() as usize) + 1;
@@ -126,7 +124,7 @@ impl Neighbours {
         };
         // Counting sort of particle indices by cell.
         let mut start = vec![0usize; nx * ny + 1];
-        let cells: Vec<(usize, usize)> = x.iter().map(cell_of).collect();
+        let cells: Vec<(usize, usize)> = x.par_iter().map(cell_of).collect();
         for &(cx, cy) in &cells {
             start[cy * nx + cx + 1] += 1;
         }

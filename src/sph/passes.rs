@@ -361,9 +361,9 @@ pub fn evaluate(
         *sp = sigma.component_mul(&l[i]).sum() / state.rho[i];
     });
     if let (Some(art), Some((r, w_spacing))) = (plan.artificial_stress, ws.r.as_mut()) {
-        artificial_stress::compute(art.epsilon, kernel, p, &state.s, mass, &state.rho, r, w_spacing);
+        let in_tension = artificial_stress::compute(art.epsilon, kernel, p, &state.s, mass, &state.rho, r, w_spacing);
         counters.count("artificial_stress");
-        let tensile = r.iter().filter(|r| **r != Sym2::ZERO).count() as f64 / n.max(1) as f64;
+        let tensile = in_tension as f64 / n.max(1) as f64;
         counters.max_tensile_fraction = counters.max_tensile_fraction.max(tensile);
     }
 

@@ -226,11 +226,11 @@ pub fn accumulate<V: PairViscosity>(
 }
 
 /// Energy stored in the penalty, Σ over pairs of ½ k_ij (d_ij − r)²⁺ times the pair's ring length
-/// (J per metre of depth in plane strain, J in RZ), each pair once, in index order (bit-identical
-/// at any thread count).
+/// (J per metre of depth in plane strain, J in RZ), each pair once, summed in blocks of particles
+/// (`sums::blocked`: the same at any thread count).
 pub fn stored_energy(list: &PairList, x: &[Vec2], k: &Constants, ring: Ring) -> f64 {
-    let mut sum = 0.0;
-    for i in 0..list.particles() {
+    let [sum] = crate::sph::sums::blocked(list.particles(), |i| {
+        let mut sum = 0.0;
         for n in list.range(i) {
             let j = list.j()[n] as usize;
             if j <= i {
@@ -242,6 +242,7 @@ pub fn stored_energy(list: &PairList, x: &[Vec2], k: &Constants, ring: Ring) -> 
                 sum += 0.5 * k_ij * gap * gap * ring.length(&x[i], &x[j]);
             }
         }
-    }
+        [sum]
+    });
     sum
 }

@@ -167,7 +167,9 @@ pub fn powi(x: f64, n: i32) -> f64 {
 }
 
 /// Per-particle artificial stress R_i from total stress σ = −p I + s (written into `r`) and the
-/// kernel value at the current spacing √(m_i/ρ_i) (into `w_spacing`).
+/// kernel value at the current spacing √(m_i/ρ_i) (into `w_spacing`); returns how many particles
+/// are in tension (R_i ≠ 0), counted in the same parallel loop (a serial count after it left the
+/// other threads idle).
 #[allow(clippy::too_many_arguments)]
 pub fn compute(
     epsilon: f64,
@@ -178,11 +180,16 @@ pub fn compute(
     rho: &[f64],
     r: &mut [Sym2],
     w_spacing: &mut [f64],
-) {
-    r.par_iter_mut().zip(w_spacing.par_iter_mut()).enumerate().for_each(|(i, (r_i, w_i))| {
-        // R = −ε/ρ² times the tension part of σ (its positive principal part).
-        let tension = (s[i] + Sym2::iso(-p[i])).positive_part();
-        *r_i = if tension == Sym2::ZERO { Sym2::ZERO } else { tension * (-epsilon / (rho[i] * rho[i])) };
-        *w_i = kernel.w(CLUMPED * (m[i] / rho[i]).sqrt());
-    });
+) -> usize {
+    r.par_iter_mut()
+        .zip(w_spacing.par_iter_mut())
+        .enumerate()
+        .map(|(i, (r_i, w_i))| {
+            // R = −ε/ρ² times the tension part of σ (its positive principal part).
+            let tension = (s[i] + Sym2::iso(-p[i])).positive_part();
+            *r_i = if tension == Sym2::ZERO { Sym2::ZERO } else { tension * (-epsilon / (rho[i] * rho[i])) };
+            *w_i = kernel.w(CLUMPED * (m[i] / rho[i]).sqrt());
+            usize::from(*r_i != Sym2::ZERO)
+        })
+        .sum()
 }
