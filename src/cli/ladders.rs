@@ -273,6 +273,12 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
     if args.steps == 0 || args.threads.is_empty() || args.threads.contains(&0) || args.resolutions.contains(&0) {
         return Err(input("--steps must be ≥ 1, every --threads entry ≥ 1 and every --resolutions entry ≥ 1"));
     }
+    if args.interleave == 0 || args.interleave > args.steps {
+        return Err(input(format!(
+            "--interleave must lie in 1..={} (the --steps timed), got {}",
+            args.steps, args.interleave
+        )));
+    }
     let ladder = args
         .resolutions
         .iter()
@@ -281,7 +287,7 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
     let dir = out.prepare(&study.name, "bench", &["bench.json", "scaling.csv", "scaling.png", "scaling.svg"])?;
     let bar = spinner(false, "timing the scene");
     let stopped = |e: String| CliError::Stopped(e);
-    let main = bench::bench_plan(study.plan.clone(), args.after_contact_s, args.steps, &args.threads)
+    let main = bench::bench_plan(study.plan.clone(), args.after_contact_s, args.steps, &args.threads, args.interleave)
         .inspect_err(|_| bar.finish_and_clear())
         .map_err(stopped)?;
     for t in &main.timings {
@@ -301,6 +307,23 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
             ),
         );
     }
+    if let Some(first) = main.timings.first() {
+        for t in &main.timings[1..] {
+            let (total, median) = bench::speed_up(first, t);
+            say(
+                &bar,
+                format!(
+                    "speed-up of {} threads over {}: {total:.3} by total time{}",
+                    t.threads,
+                    first.threads,
+                    median.map_or(String::new(), |m| format!(
+                        ", {m:.3} by the median of {} interleaved segments",
+                        t.segment_seconds.len()
+                    ))
+                ),
+            );
+        }
+    }
     if let Some(m) = &main.memory {
         say(
             &bar,
@@ -316,7 +339,7 @@ pub fn bench(args: &BenchArgs, out: &OutArgs) -> Result<(), CliError> {
     let mut scaling = Vec::new();
     for &n in &args.resolutions {
         bar.set_message(format!("scaling: {n} cells across"));
-        let b = bench::bench_plan(ladder[&n].clone(), args.after_contact_s, args.steps, &args.threads)
+        let b = bench::bench_plan(ladder[&n].clone(), args.after_contact_s, args.steps, &args.threads, args.interleave)
             .inspect_err(|_| bar.finish_and_clear())
             .map_err(|e| stopped(format!("at {n} cells: {e}")))?;
         say(

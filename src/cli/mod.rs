@@ -128,6 +128,11 @@ pub struct BenchArgs {
     /// table: time per step against particle count; e.g. 10,14,20,28.
     #[arg(long, value_delimiter = ',')]
     resolutions: Vec<u32>,
+    /// Time the steps in this many segments, the thread counts taking turns segment by segment
+    /// on their own copies of the start state (the same steps at each count), so that a change
+    /// in the machine's load falls on every count alike; 1: each count's steps in one go.
+    #[arg(long, default_value_t = 1)]
+    interleave: u64,
 }
 
 /// Where the independent runs of a command go (see `study::executor`, `study::slurm`).

@@ -2,7 +2,9 @@
 //!
 //! A scene is run to a stated time after first contact (so that the contact passes and the
 //! plastic flow are live), then the same state is stepped `steps` times on a pool of each thread
-//! count. Reported: particles, pairs in the neighbour list (with the Verlet skin), pair visits
+//! count: one count after the other, or, with `segments` > 1 (`bench --interleave`), in
+//! segments that the counts take in turn, which pairs each count's steps with the others' in
+//! time (the speed-up is then also the median of the segments' ratios, [`speed_up`]). Reported: particles, pairs in the neighbour list (with the Verlet skin), pair visits
 //! per step (both stages of the midpoint step, from the pass counters), seconds per step,
 //! particle-steps/s and pair visits/s. Performance is measured,
 //! never asserted: the numbers go to `reports/bench/`.
@@ -48,6 +50,9 @@ pub struct Timing {
     /// Share of the machine's CPU time stolen by the hypervisor during the timing (0–1; `None`
     /// where `/proc/stat` cannot be read).
     pub steal_fraction: Option<f64>,
+    /// Wall time of each segment (s): one segment unless the thread counts were timed in
+    /// alternation (`bench --interleave`).
+    pub segment_seconds: Vec<f64>,
 }
 
 /// Timings of one state at several thread counts.
@@ -109,54 +114,136 @@ fn machine_steal_and_total() -> Option<(u64, u64)> {
 
 /// Step `start` `steps` times on `threads` threads.
 pub fn time_steps(start: &Simulation, steps: u64, threads: usize) -> Result<(Timing, f64), String> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
-    let mut sim = start.clone();
-    let before = sim.counters.same_pair_visits + sim.counters.cross_pair_visits;
-    let mut rss_after_first = None;
-    let (cpu_before, machine_before) = (pool_cpu_seconds(&pool), machine_steal_and_total());
-    let seconds = pool.install(|| {
-        let t0 = Instant::now();
-        for k in 0..steps {
-            sim.step()?;
-            if k == 0 {
-                rss_after_first = proc_status_bytes("VmRSS:");
+    let mut timer = Timer::new(start, threads)?;
+    timer.run(steps)?;
+    Ok(timer.finish())
+}
+
+/// One thread count's pool and its own copy of the start state, timed segment by segment.
+struct Timer {
+    threads: usize,
+    pool: rayon::ThreadPool,
+    sim: Simulation,
+    visits_before: u64,
+    rss_after_first: Option<u64>,
+    steps: u64,
+    segment_seconds: Vec<f64>,
+    /// CPU seconds of the pool and (steal, total) machine ticks, summed over the segments;
+    /// `None` once one could not be read.
+    cpu_seconds: Option<f64>,
+    machine: Option<(u64, u64)>,
+}
+
+impl Timer {
+    fn new(start: &Simulation, threads: usize) -> Result<Self, String> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+        let sim = start.clone();
+        let visits_before = sim.counters.same_pair_visits + sim.counters.cross_pair_visits;
+        Ok(Timer {
+            threads,
+            pool,
+            sim,
+            visits_before,
+            rss_after_first: None,
+            steps: 0,
+            segment_seconds: Vec::new(),
+            cpu_seconds: Some(0.0),
+            machine: Some((0, 0)),
+        })
+    }
+
+    /// Time `steps` more steps as one segment.
+    fn run(&mut self, steps: u64) -> Result<(), String> {
+        let (cpu_before, machine_before) = (pool_cpu_seconds(&self.pool), machine_steal_and_total());
+        let (sim, first) = (&mut self.sim, self.steps == 0);
+        let mut rss_after_first = None;
+        let seconds = self.pool.install(|| {
+            let t0 = Instant::now();
+            for k in 0..steps {
+                sim.step()?;
+                if k == 0 && first {
+                    rss_after_first = proc_status_bytes("VmRSS:");
+                }
             }
+            Ok::<f64, crate::sph::SimulationError>(t0.elapsed().as_secs_f64())
+        });
+        let seconds = seconds.map_err(|e| e.to_string())?;
+        if first {
+            self.rss_after_first = rss_after_first;
         }
-        Ok::<f64, crate::sph::SimulationError>(t0.elapsed().as_secs_f64())
-    });
-    let cpu_seconds = cpu_before.zip(pool_cpu_seconds(&pool)).map(|(a, b)| b - a);
-    let steal_fraction = machine_before
-        .zip(machine_steal_and_total())
-        .and_then(|((s0, t0), (s1, t1))| (t1 > t0).then(|| (s1 - s0) as f64 / (t1 - t0) as f64));
-    let rss_growth_bytes = rss_after_first.zip(proc_status_bytes("VmRSS:")).map(|(a, b)| b as i64 - a as i64);
-    let seconds = seconds.map_err(|e| e.to_string())?;
-    let visits = (sim.counters.same_pair_visits + sim.counters.cross_pair_visits - before) as f64;
-    let n = sim.particles.len() as f64;
-    let timing = Timing {
-        threads,
-        steps,
-        seconds,
-        seconds_per_step: seconds / steps as f64,
-        particle_steps_per_s: n * steps as f64 / seconds,
-        pair_visits_per_s: visits / seconds,
-        rss_growth_bytes,
-        cpu_seconds,
-        particle_steps_per_cpu_s: cpu_seconds.filter(|&c| c > 0.0).map(|c| n * steps as f64 / c),
-        steal_fraction,
-    };
-    Ok((timing, visits / steps as f64))
+        let cpu = cpu_before.zip(pool_cpu_seconds(&self.pool)).map(|(a, b)| b - a);
+        self.cpu_seconds = self.cpu_seconds.zip(cpu).map(|(a, b)| a + b);
+        let machine = machine_before.zip(machine_steal_and_total()).map(|((s0, t0), (s1, t1))| (s1 - s0, t1 - t0));
+        self.machine = self.machine.zip(machine).map(|((s, t), (ds, dt))| (s + ds, t + dt));
+        self.steps += steps;
+        self.segment_seconds.push(seconds);
+        Ok(())
+    }
+
+    /// The timing over all segments, and the pair visits per step.
+    fn finish(self) -> (Timing, f64) {
+        let seconds: f64 = self.segment_seconds.iter().sum();
+        let steps = self.steps;
+        let visits =
+            (self.sim.counters.same_pair_visits + self.sim.counters.cross_pair_visits - self.visits_before) as f64;
+        let n = self.sim.particles.len() as f64;
+        let rss_growth_bytes = self.rss_after_first.zip(proc_status_bytes("VmRSS:")).map(|(a, b)| b as i64 - a as i64);
+        let timing = Timing {
+            threads: self.threads,
+            steps,
+            seconds,
+            seconds_per_step: seconds / steps as f64,
+            particle_steps_per_s: n * steps as f64 / seconds,
+            pair_visits_per_s: visits / seconds,
+            rss_growth_bytes,
+            cpu_seconds: self.cpu_seconds,
+            particle_steps_per_cpu_s: self.cpu_seconds.filter(|&c| c > 0.0).map(|c| n * steps as f64 / c),
+            steal_fraction: self.machine.and_then(|(s, t)| (t > 0).then(|| s as f64 / t as f64)),
+            segment_seconds: self.segment_seconds,
+        };
+        (timing, visits / steps as f64)
+    }
 }
 
 /// Run `plan` to `after_contact_s` after contact, then time `steps` steps at each thread count.
-pub fn bench_plan(plan: Plan, after_contact_s: f64, steps: u64, threads: &[usize]) -> Result<Bench, String> {
+/// With `segments` > 1 the steps are timed in that many segments, and the thread counts take
+/// turns segment by segment (1, 2, 1, 2, …), each stepping its own copy of the start state: the
+/// same steps at every count (the results are the same bit for bit at any thread count), timed
+/// in alternation, so a change in the machine's load falls on all of them alike.
+pub fn bench_plan(
+    plan: Plan,
+    after_contact_s: f64,
+    steps: u64,
+    threads: &[usize],
+    segments: u64,
+) -> Result<Bench, String> {
+    if segments == 0 || segments > steps {
+        return Err(format!("segments must lie in 1..={steps} (the steps timed), got {segments}"));
+    }
     let (start, _) = impact::run_past_contact(plan, after_contact_s, true).map_err(|e| e.to_string())?;
+    let rss_before = proc_status_bytes("VmRSS:");
     let mut timings = Vec::new();
     let mut visits = 0.0;
-    let rss_before = proc_status_bytes("VmRSS:");
-    for &t in threads {
-        let (timing, v) = time_steps(&start, steps, t)?;
-        visits = v;
-        timings.push(timing);
+    if segments == 1 {
+        for &t in threads {
+            let (timing, v) = time_steps(&start, steps, t)?;
+            visits = v;
+            timings.push(timing);
+        }
+    } else {
+        let mut timers = threads.iter().map(|&t| Timer::new(&start, t)).collect::<Result<Vec<_>, _>>()?;
+        for k in 0..segments {
+            // Steps split as evenly as they go: the first `steps % segments` segments take one more.
+            let these = steps / segments + u64::from(k < steps % segments);
+            for timer in &mut timers {
+                timer.run(these)?;
+            }
+        }
+        for timer in timers {
+            let (timing, v) = timer.finish();
+            visits = v;
+            timings.push(timing);
+        }
     }
     let particles = start.particles.len();
     let memory = match (proc_status_bytes("VmHWM:"), rss_before, proc_status_bytes("VmRSS:")) {
@@ -175,6 +262,21 @@ pub fn bench_plan(plan: Plan, after_contact_s: f64, steps: u64, threads: &[usize
         timings,
         memory,
     })
+}
+
+/// The speed-up of timing `t` over timing `first` of the same bench: the ratio of their total
+/// times, and, where both were timed in the same segments, the median of the segments' own
+/// ratios (which a burst of load on the machine moves less).
+pub fn speed_up(first: &Timing, t: &Timing) -> (f64, Option<f64>) {
+    let total = first.seconds / t.seconds * (t.steps as f64 / first.steps as f64);
+    let paired = first.segment_seconds.len() == t.segment_seconds.len() && t.segment_seconds.len() > 1;
+    let median = paired.then(|| {
+        let mut r: Vec<f64> = first.segment_seconds.iter().zip(&t.segment_seconds).map(|(a, b)| a / b).collect();
+        r.sort_by(f64::total_cmp);
+        let m = r.len();
+        if m % 2 == 1 { r[m / 2] } else { 0.5 * (r[m / 2 - 1] + r[m / 2]) }
+    });
+    (total, median)
 }
 
 /// One resolution of the scaling ladder.

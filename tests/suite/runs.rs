@@ -357,13 +357,38 @@ fn bench_reports_memory_per_particle() {
 #[test]
 fn bench_reports_cpu_time_no_larger_than_wall_time() {
     let plan = common::plan(CASE_A, &["resolution.particles_per_diameter=8"]);
-    let b = coldspray::study::bench::bench_plan(plan, 20e-9, 3, &[1]).unwrap();
+    let b = coldspray::study::bench::bench_plan(plan, 20e-9, 3, &[1], 1).unwrap();
     let t = &b.timings[0];
     let cpu = t.cpu_seconds.expect("Linux has /proc/thread-self/schedstat");
     assert!(cpu > 0.0 && cpu <= t.seconds + 0.01, "CPU {cpu} s against wall {} s", t.seconds);
     let steal = t.steal_fraction.expect("Linux has /proc/stat");
     assert!((0.0..=1.0).contains(&steal), "steal {steal}");
     assert_eq!(t.particle_steps_per_cpu_s, Some(b.particles as f64 * 3.0 / cpu));
+}
+
+/// Interleaved timing steps each thread count through the same steps as one-go timing: 7 steps
+/// in 3 segments (3, 2, 2) at 1 and 2 threads visit exactly the pairs per step that 7 steps in
+/// one go do, each timing keeps its three segment times (summing to its wall time), the paired
+/// speed-up is reported, and more segments than steps is refused with the allowed range.
+/// Case A at 8 cells.
+#[test]
+fn interleaved_bench_times_the_same_steps_in_alternating_segments() {
+    use coldspray::study::bench;
+    let plan = common::plan(CASE_A, &["resolution.particles_per_diameter=8"]);
+    let once = bench::bench_plan(plan.clone(), 20e-9, 7, &[1, 2], 1).unwrap();
+    let turns = bench::bench_plan(plan.clone(), 20e-9, 7, &[1, 2], 3).unwrap();
+    assert_eq!(turns.pair_visits_per_step, once.pair_visits_per_step);
+    for t in &turns.timings {
+        assert_eq!((t.steps, t.segment_seconds.len()), (7, 3));
+        let sum: f64 = t.segment_seconds.iter().sum();
+        assert!((sum - t.seconds).abs() <= 1e-12 * t.seconds, "{sum} against {}", t.seconds);
+    }
+    assert_eq!(once.timings[0].segment_seconds.len(), 1);
+    let (total, median) = bench::speed_up(&turns.timings[0], &turns.timings[1]);
+    assert!(total > 0.0 && median.is_some_and(|m| m > 0.0));
+    assert_eq!(bench::speed_up(&once.timings[0], &once.timings[1]).1, None);
+    let err = bench::bench_plan(plan, 20e-9, 2, &[1], 3).unwrap_err();
+    assert!(err.contains("1..=2"), "{err}");
 }
 
 /// A sweep with a speed that stops keeps the rows of the speeds that finished, then stops with
