@@ -7,9 +7,9 @@
 //! The blocks are fixed by the particle count alone, so the result does not depend on how the
 //! threads share them. Why not a plain serial sum: at two threads every serial pass between two
 //! parallel loops lets the idle thread fall asleep, and waking it costs more than the pass (on
-//! this machine a parallel loop of ~70 µs of work per thread took 24–36 µs longer after a serial
-//! gap of 35–190 µs than back to back; the energy ledger's and the budget's sums were four such
-//! gaps a step). The block sums round differently from a serial sum, by a few units in the last
+//! this machine a parallel loop of ~70 µs of work per thread took 21–31 µs longer after a serial
+//! gap of 35–180 µs, against 1–6 µs back to back: `cargo bench --bench parallel_gap`; the energy
+//! ledger's and the budget's sums were such gaps, 50–100 µs each, every step). The block sums round differently from a serial sum, by a few units in the last
 //! place of the result.
 
 use rayon::prelude::*;

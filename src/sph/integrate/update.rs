@@ -12,10 +12,11 @@
 //! fixed one keeps its position and zero velocity (`Simulation::advance` documents the fields).
 //!
 //! Why one pass: these lines were ten parallel loops over all particles a stage, with two
-//! serial ones between them, twenty a step. With two threads each parallel loop costs a wake-up
-//! of the other thread and a join, 3–5 µs measured on this machine when it follows a serial
-//! gap (a loop of 36 µs of work, 20 000 repetitions), against ~150 µs of work a loop: a few per
-//! cent of the step, paid at every thread count above one. Here each task takes a run of
+//! serial ones between them, twenty a step. With two threads each parallel loop costs a join
+//! and, after a serial stretch, a wake-up of the other thread: 1–6 µs back to back, 7–10 µs
+//! after ~17 µs of serial work and 21–31 µs after 35–180 µs on this machine (`cargo bench
+//! --bench parallel_gap`), against ~150 µs of work a loop: a few per cent of the step, paid at
+//! every thread count above one. Here each task takes a run of
 //! particles of one body and does every line for each particle in turn, so a stage is one
 //! parallel region. Each particle sees the same operations in the same order as in the
 //! separate loops, so the results are the same bit for bit at any thread count.
