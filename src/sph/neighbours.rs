@@ -38,10 +38,14 @@ impl PairList {
     /// If the offsets do not describe `j` (a bug in the search that made them).
     pub fn from_rows(offsets: Vec<usize>, j: Vec<u32>) -> Self {
         assert!(
-            offsets.first() == Some(&0) && offsets.last() == Some(&j.len()) && offsets.windows(2).all(|w| w[0] <= w[1]),
+            offsets.first() == Some(&0)
+                && offsets.last() == Some(&j.len())
+                && offsets.par_windows(2).all(|w| w[0] <= w[1]),
             "pair-list offsets that do not describe the pairs"
         );
-        let bound = j.iter().copied().max().map_or(0, |j| j as usize + 1);
+        // In parallel: a list is made every few steps, and a serial scan of its ~300 k pairs
+        // left the other threads idle (the maximum is exact, so the bound is the same).
+        let bound = j.par_iter().copied().max().map_or(0, |j| j as usize + 1);
         PairList { offsets, j, bound }
     }
 
@@ -170,12 +174,14 @@ impl Neighbours {
                 (same_n, same_j, cross_n, cross_j)
             })
             .collect();
-        let mut same = Rows::with_capacity(n);
-        let mut cross = Rows::with_capacity(n);
-        for (sn, sj, cn, cj) in chunks {
-            same.append(&sn, &sj);
-            cross.append(&cn, &cj);
+        let (mut same, mut cross) = (Rows::with_capacity(n), Rows::with_capacity(n));
+        for (sn, _, cn, _) in &chunks {
+            same.append_counts(sn);
+            cross.append_counts(cn);
         }
+        // The pairs themselves copied in parallel, in chunk order.
+        same.j.par_extend(chunks.par_iter().flat_map_iter(|c| c.1.iter().copied()));
+        cross.j.par_extend(chunks.par_iter().flat_map_iter(|c| c.3.iter().copied()));
         Neighbours { same: same.finish(), cross: cross.finish(), mirror: None, radius }
     }
 
@@ -242,12 +248,11 @@ impl Rows {
         self.offsets.push(self.j.len());
     }
 
-    /// Append whole rows: their pair counts and their pairs.
-    fn append(&mut self, counts: &[usize], j: &[u32]) {
+    /// Append the offsets of whole rows from their pair counts (their pairs go to `j` apart).
+    fn append_counts(&mut self, counts: &[usize]) {
         for &c in counts {
             self.offsets.push(self.offsets.last().unwrap() + c);
         }
-        self.j.extend_from_slice(j);
     }
 
     fn finish(self) -> PairList {
