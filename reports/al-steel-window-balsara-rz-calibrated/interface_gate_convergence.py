@@ -1,4 +1,4 @@
-"""Figure `interface_gate_convergence.png` (session 30, issue 13; EXPLORATORY): the contact-impulse
+"""Figure `interface_gate_convergence.png` (sessions 30-31, issue 13; EXPLORATORY): the contact-impulse
 gate read along the interface over 3 µm against the point gate (sessions 17-28), against
 resolution. Left: the critical threshold I0 at 480 m/s (the bracket of the slowest-rebounding and
 fastest-depositing thresholds, from `interface_gate.csv`; the point gate's from its bisections,
@@ -14,15 +14,21 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-# The ladder at the study's Courant number and h/Δp (the perturbed runs at 52 cells are left out).
+# The ladder at L = 3 µm and the study's Courant number and h/Δp (the perturbed runs at 52 cells
+# and the 36-cell bisections at other L are left out).
 rows = [r for r in csv.DictReader(open("interface_gate.csv"))
-        if float(r["courant"]) == 0.3 and float(r["smoothing_length_over_spacing"]) == 1.3]
+        if float(r["courant"]) == 0.3 and float(r["smoothing_length_over_spacing"]) == 1.3
+        and float(r["average_radius_m"]) == 3e-6 and r["settings"] == ""
+        and r["outcome"] in ("deposited", "rebounded")]
 
 
 def bracket(rows, key, below_deposits):
-    """(highest key on the depositing side, lowest on the rebounding side) for outcome changes in key."""
+    """(highest key on the depositing side, lowest on the rebounding side) for outcome changes in key;
+    None where the rows hold only one outcome."""
     dep = [float(r[key]) for r in rows if r["outcome"] == "deposited"]
     reb = [float(r[key]) for r in rows if r["outcome"] == "rebounded"]
+    if not dep or not reb:
+        return None
     if below_deposits:  # threshold: deposits below, rebounds above
         return max(dep), min(r for r in reb if r > max(dep))
     return max(r for r in reb if r < min(dep)), min(dep)  # speed: rebounds below, deposits above
@@ -34,7 +40,7 @@ for c in cells:
     at = [r for r in rows if int(r["particles_per_diameter"]) == c]
     thr.append(bracket([r for r in at if float(r["speed_m_per_s"]) == 480.0], "threshold_pa_s", True))
     fixed = [r for r in at if float(r["threshold_pa_s"]) == 16.0]
-    vcr.append(bracket(fixed, "speed_m_per_s", False) if len({r["outcome"] for r in fixed}) == 2 else None)
+    vcr.append(bracket(fixed, "speed_m_per_s", False))
 
 # The point gate (I0 = 19.8 Pa·s calibrated at 36 cells): brackets as recorded in studies/README.md.
 point_cells = [36, 44, 52]
@@ -56,7 +62,7 @@ for ax, data, pdata, ylabel, title in (
     ax.set_xlabel("particles per diameter")
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
-    ax.set_xticks([36, 44, 52, 60])
+    ax.set_xticks([36, 44, 52, 60, 68])
     ax.grid(alpha=0.3)
 a.legend(fontsize=7, loc="upper left")
 b.axhline(480, color="grey", ls=":", lw=1)
