@@ -152,8 +152,8 @@ fn update(inputs: &Inputs, body: &Body, first: usize, base: &View, out: &mut Row
                 let rate = out.plastic_rate.as_deref_mut().expect("plastic fields exist for plastic bodies");
                 // Without temperature tracking the material stays at its reference temperature.
                 let t = out.temperature.as_deref().map_or(jc.reference_temperature_k, |t| t[k]);
-                // The return starts where the particle's last one went (see `update_strength`'s
-                // history in `Simulation::advance`).
+                // The return starts where the particle's last one went (`Simulation::advance`
+                // says why and what it saves).
                 let guess = (rate[k] > 0.0).then(|| rate[k] * dt);
                 let ret = jc.radial_return_from(trial, eps0[k], dt, t, guess);
                 out.s[k] = ret.s;
